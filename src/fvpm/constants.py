@@ -62,3 +62,8 @@ GRADIENT_DET_TOL = 1e-6
 #: Regularisation of the van Albada limiter relative to the squared slopes (avoids 0/0 where
 #: both slopes vanish); smaller than any slope that matters.
 LIMITER_EPS = 1e-12
+
+#: Strain step of the finite differences in fvpm.cases.drop_analysis.discrete_rayleigh_period
+#: (dimensionless). The fourth-order stencil's truncation error is O(h⁴) ≈ 1e-16; round-off
+#: of the exact areas (1e-14 relative) divided by h² gives about 1e-6 relative in A''.
+MODE_STRAIN_STEP = 1e-4

@@ -10,7 +10,7 @@ from fvpm.solver import Model, State, simulate
 from fvpm.solver.driver import EXTRA_COLUMNS
 
 __all__ = ["fluid_state", "run_with_output", "conservation_results", "drop_measurements",
-           "rewrite_summary", "with_correction"]
+           "rewrite_summary", "with_correction", "CsvLog"]
 
 log = logging.getLogger(__name__)
 
@@ -67,8 +67,10 @@ def run_with_output(config, out_dir, state, analyse, box=None, dt_fixed=None, na
 def drop_measurements(state, ev, gamma) -> dict:
     """Drop diagnostics: equivalent radius R = (3 Σ V_i / 4π)^(1/3) of the union volume,
     mean gauge pressure of the particles within R/2 of the centre of mass (the pressure jump,
-    the outside being at 0), Young–Laplace 2γ/R, and the sphericity 1 − σ_r/⟨r⟩ of the
-    distances of the free-surface particles (A_i > 0) to the centre of mass."""
+    the outside being at 0), Young–Laplace 2γ/R, and, over the free-surface particles
+    (A_i > 0), their mean centre distance ⟨r⟩ to the centre of mass (the radius a picture of
+    particle centres shows; it lies inside R, since the union overhangs the centres) and the
+    sphericity 1 − σ_r/⟨r⟩."""
     g = ev.geometry
     com = np.average(state.positions, axis=0, weights=state.mass)
     dist = np.linalg.norm(state.positions - com, axis=1)
@@ -76,6 +78,7 @@ def drop_measurements(state, ev, gamma) -> dict:
     inner = dist < 0.5 * radius
     surf = dist[g.exposed_area > 0.0]
     return {"t": state.t, "radius": radius,
+            "surface_centre_radius": float(surf.mean()) if surf.size else float("nan"),
             "pressure_jump": float(ev.pressure[inner].mean()) if inner.any() else float("nan"),
             "young_laplace": 2.0 * gamma / radius,
             "sphericity": float(1.0 - surf.std() / surf.mean()) if surf.size else float("nan"),
@@ -103,3 +106,24 @@ def with_correction(config, correction: bool):
     from dataclasses import replace
     return replace(config, numerics=replace(config.numerics,
                                             surface_tension_correction=correction))
+
+
+class CsvLog:
+    """A CSV file written row by row and flushed after each, so a long run that is killed
+    keeps its history. The header is the keys of the first row."""
+
+    def __init__(self, path):
+        self.path, self._file, self._keys = path, None, None
+
+    def write(self, row: dict) -> None:
+        if self._file is None:
+            self._keys = list(row)
+            self._file = open(self.path, "w", encoding="utf-8")
+            self._file.write(",".join(self._keys) + "\n")
+        self._file.write(",".join(repr(float(row[k])) for k in self._keys) + "\n")
+        self._file.flush()
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None

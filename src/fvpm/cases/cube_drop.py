@@ -2,11 +2,13 @@
 
 Water (γ = 0.072 N/m), particles of radius 0.183 mm placed uniformly at random in a cube of
 2.75 mm, no gravity: surface tension alone must turn the cube into a sphere. Reported: the
-final radius (radius of the sphere of the union volume Σ V_i; paper 1.73 mm), its sphericity
-(1 − σ_r/⟨r⟩ of the free-surface particles' distances to the centre of mass), and the pressure
+final radius (radius of the sphere of the union volume Σ V_i; paper 1.73 mm), the mean
+distance ⟨r⟩ of the free-surface particle centres to the centre of mass (the radius a picture
+of particle centres such as Fig. 2 shows), the sphericity 1 − σ_r/⟨r⟩, and the pressure
 jump between the drop's interior (particles within R/2 of the centre) and the outside (gauge
 0), averaged over the last third of the run, against Young–Laplace 2γ/R (paper ≈ 83 Pa).
-The number of particles is (cube / mean spacing)³ with mean spacing r/kernel_ratio.
+The number of particles is (cube / mean spacing)³ with mean spacing r/kernel_ratio. Every
+step's measurements go to drop_history.csv as they are made.
 `cube-drop-coarse` is the same case with 0.3 mm particles (about 1300), for tests.
 """
 
@@ -16,6 +18,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from fvpm.cases.common import (
+    CsvLog,
     conservation_results,
     drop_measurements,
     fluid_state,
@@ -23,6 +26,8 @@ from fvpm.cases.common import (
 )
 
 NAME = "cube-drop"
+#: the final radius the paper reports for Fig. 2 [m]
+PAPER_RADIUS = 1.73e-3
 _POS = (lambda v: v > 0.0, "> 0")
 PARAMS = {
     "cube_size": (2.75e-3, float, *_POS),
@@ -54,28 +59,35 @@ def run(config, out_dir: Path) -> dict:
     gamma = config.fluid.surface_tension
     history = []
     t_avg = config.param("average_from") * config.run.t_end
-    pictures = {}
+    log = CsvLog(out_dir / "drop_history.csv")
 
     def on_step(s, ev, step):
         history.append(drop_measurements(s, ev, gamma))
+        log.write(history[-1])
 
     def analyse(final, ev, rows, model):
         late = [h for h in history if h["t"] >= t_avg]
         radius = float(np.mean([h["radius"] for h in late]))
+        centre_radius = float(np.mean([h["surface_centre_radius"] for h in late]))
         dp = float(np.mean([h["pressure_jump"] for h in late]))
         res = {"particles": len(radii), "final_radius_m": radius,
+               "final_radius_error": radius / PAPER_RADIUS - 1.0,
+               "surface_centre_radius_m": centre_radius,
+               "surface_centre_radius_error": centre_radius / PAPER_RADIUS - 1.0,
                "sphericity": history[-1]["sphericity"],
                "sphericity_initial": drop_measurements(state, model.evaluate(state),
                                                        gamma)["sphericity"],
                "pressure_jump_Pa": dp, "young_laplace_Pa": 2.0 * gamma / radius,
                "pressure_jump_error": dp / (2.0 * gamma / radius) - 1.0}
         res.update(conservation_results(rows))
-        pictures["final"] = (final, ev)
-        return res, {"final_radius_m": 1.73e-3, "young_laplace_Pa": 2.0 * gamma / radius,
+        return res, {"final_radius_m": PAPER_RADIUS, "young_laplace_Pa": 2.0 * gamma / radius,
                      "paper_pressure_jump_Pa": 83.0}
 
-    out = run_with_output(config, out_dir, state, analyse, reference_spacing=spacing,
-                          on_step=on_step)
+    try:
+        out = run_with_output(config, out_dir, state, analyse, reference_spacing=spacing,
+                              on_step=on_step)
+    finally:
+        log.close()
     _plot_history(out_dir / "drop_history.png", history, gamma)
     _plot_particles(out_dir / "particles.png", [("t = 0", state, None),
                                                 (f"t = {out['final'].t * 1e3:.1f} ms",
@@ -89,8 +101,10 @@ def _plot_history(path, history, gamma):
     import matplotlib.pyplot as plt
     t = np.array([h["t"] for h in history]) * 1e3
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True)
-    a1.plot(t, [h["radius"] * 1e3 for h in history], label="equivalent radius")
-    a1.axhline(1.73, color="k", ls=":", label="paper: 1.73 mm")
+    a1.plot(t, [h["radius"] * 1e3 for h in history], label="union-volume radius")
+    a1.plot(t, [h["surface_centre_radius"] * 1e3 for h in history],
+            label="mean surface-centre radius")
+    a1.axhline(PAPER_RADIUS * 1e3, color="k", ls=":", label="paper: 1.73 mm")
     a1.set_ylabel("R [mm]")
     a1.legend()
     a2.plot(t, [h["pressure_jump"] for h in history], label="interior pressure")

@@ -4,9 +4,13 @@ A spherical ball of water (cut from a lattice, R/Δx = ``resolution``) is starte
 potential-flow velocity of the n = 2 mode, u = U0 (−x, −y, 2z)/R about its centre, and left to
 oscillate under surface tension. The deformation D(t) = ⟨z²⟩ − ½⟨x² + y²⟩ (mass-weighted,
 about the centre of mass) oscillates with ω² = n(n−1)(n+2) γ/(ρR³) = 8γ/(ρR³) and decays as
-exp(−t/τ), τ = R²/((n−1)(2n+1)ν) = R²/(5ν) (NOTES §9). The period is measured from the zero
-crossings of D, the decay from the ratio of successive extrema of |D|; R is the radius of
-the sphere of the union volume. Run with and without the correction factor of eq 29.
+exp(−t/τ), τ = R²/((n−1)(2n+1)ν) = R²/(5ν) (NOTES §9). Period and decay time come from a
+least-squares fit of D = c + A e^(−t/τ) cos(ωt + φ) (the offset c is the small static
+deformation the lattice settles to); zero-crossing and peak-ratio estimates are reported
+beside them, and so is the period the particle drop itself has by its exact geometry
+(``fvpm.cases.drop_analysis.discrete_rayleigh_period``: surface stiffness and inertia of the
+particles along Rayleigh's strain mode, no dynamics). R is the radius of the sphere of the union volume. Run with and without the
+correction factor of eq 29.
 """
 
 from pathlib import Path
@@ -19,6 +23,13 @@ from fvpm.cases.common import (
     rewrite_summary,
     run_with_output,
     with_correction,
+)
+from fvpm.cases.drop_analysis import (
+    damped_oscillation,
+    discrete_rayleigh_period,
+    fit_damped_oscillation,
+    measured_decay_time,
+    measured_period,
 )
 from fvpm.particles import lattice_ball
 
@@ -43,28 +54,6 @@ def deformation(state) -> float:
     return float(np.dot(w, rel[:, 2] ** 2 - 0.5 * (rel[:, 0] ** 2 + rel[:, 1] ** 2)))
 
 
-def measured_period(t, d):
-    """Mean spacing of the zero crossings of d(t) (linear interpolation) × 2; None if < 2."""
-    s = np.sign(d)
-    idx = np.flatnonzero((s[:-1] < 0) != (s[1:] < 0))
-    idx = idx[t[idx] > 0.0]
-    zeros = [t[k] - d[k] * (t[k + 1] - t[k]) / (d[k + 1] - d[k]) for k in idx]
-    zeros = [z for z in zeros if z > 1e-12]
-    if len(zeros) < 2:
-        return None
-    return float(2.0 * np.mean(np.diff(zeros)))
-
-
-def measured_decay_time(t, d):
-    """τ from the ratio of the first and last extrema of |d| (None if fewer than two)."""
-    a = np.abs(d)
-    peaks = [k for k in range(1, len(a) - 1) if a[k] >= a[k - 1] and a[k] > a[k + 1]]
-    if len(peaks) < 2 or a[peaks[-1]] >= a[peaks[0]]:
-        return None
-    k0, k1 = peaks[0], peaks[-1]
-    return float((t[k1] - t[k0]) / np.log(a[k0] / a[k1]))
-
-
 def _one(config, out_dir, correction, name):
     cfg = with_correction(config, correction)
     radius = config.param("drop_radius")
@@ -79,17 +68,30 @@ def _one(config, out_dir, correction, name):
     def on_step(s, ev, step):
         signal.append((s.t, deformation(s)))
 
+    fit = None
+
     def analyse(final, ev, rows, model):
+        nonlocal fit
         t, d = np.array(signal).T
         r_eq = float((3.0 * ev.geometry.volume.sum() / (4.0 * np.pi)) ** (1.0 / 3.0))
         omega = np.sqrt(8.0 * f.surface_tension / (f.density * r_eq ** 3))
         period_ref = 2.0 * np.pi / omega
         tau_ref = r_eq ** 2 / (5.0 * f.viscosity / f.density) if f.viscosity > 0 else None
-        period = measured_period(t, d)
-        tau = measured_decay_time(t, d)
+        crossings = measured_period(t, d)
+        fit = fit_damped_oscillation(t, d, omega)
+        omega_fit, tau, offset, amplitude, _ = fit
+        period = 2.0 * np.pi / omega_fit
+        eta = 2.0 * radii[0] / dx
+        predicted = discrete_rayleigh_period(pos, radii, state.mass, f.surface_tension,
+                                             1.0 - 1.0 / eta ** 2 if correction else 1.0)
         res = {"correction": correction, "particles": len(radii), "radius_m": r_eq,
-               "period_s": period, "period_error": (period / period_ref - 1.0) if period else None,
-               "decay_time_s": tau}
+               "period_s": period, "period_error": period / period_ref - 1.0,
+               "decay_time_s": tau, "deformation_offset_m2": offset,
+               "deformation_amplitude_m2": amplitude,
+               "period_zero_crossings_s": crossings,
+               "decay_time_peaks_s": measured_decay_time(t, d),
+               "period_geometric_s": predicted,
+               "period_geometric_error": predicted / period_ref - 1.0}
         res.update(conservation_results(rows))
         np.savetxt(Path(out_dir) / "deformation.csv", np.column_stack([t, d]), delimiter=",",
                    header="t,deformation", comments="")
@@ -98,6 +100,7 @@ def _one(config, out_dir, correction, name):
     out = run_with_output(cfg, out_dir, state, analyse, name=name, reference_spacing=dx,
                           on_step=on_step)
     out["signal"] = np.array(signal)
+    out["fit"] = fit
     return out
 
 
@@ -122,7 +125,10 @@ def _plot(path, outs, period):
     for out in outs:
         t, d = out["signal"].T
         corr = out["results"]["correction"]
-        ax.plot(t * 1e3, d * 1e6, label="with (1 − 1/η²)" if corr else "without correction")
+        line, = ax.plot(t * 1e3, d * 1e6,
+                        label="with (1 − 1/η²)" if corr else "without correction")
+        ax.plot(t * 1e3, damped_oscillation(t, *out["fit"]) * 1e6, ls="--", lw=0.8,
+                color=line.get_color(), label="damped-sine fit")
     for k in range(1, int(outs[0]["signal"][-1, 0] / (0.5 * period)) + 1):
         ax.axvline(k * 0.5 * period * 1e3, color="k", lw=0.6, ls=":")
     ax.set_xlabel("t [ms]")

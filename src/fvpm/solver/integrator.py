@@ -78,7 +78,8 @@ class Model:
                          "none": LIMITER_NONE}[nm.limiter]
         self._gravity = np.asarray(f.gravity, dtype=np.float64)
         #: seconds spent, accumulated: sort, neighbours, geometry, assembly (compute_geometry),
-        #: fluxes (gradients, pair fluxes, gather), integration (Runge–Kutta updates)
+        #: fluxes (gradients, pair fluxes, gather), surface_tension (eq 29 pair force, when
+        #: γ > 0; the free-surface gradient itself is part of 'geometry'), integration
         self.timings: dict = {}
 
     # -- the operator -----------------------------------------------------------------------
@@ -110,14 +111,19 @@ class Model:
             g.pairs, g.gamma_ij, g.gamma_ji, g.delta, state.positions, self.box, xdot, rho,
             vel, grad, nm.order, self._limiter, self._flux, nm.mach_cutoff, f.viscosity,
             f.density, f.sound_speed, f.tait_exponent)
+        st_time = 0.0
         if f.surface_tension > 0.0 and len(g.pairs):
+            st_clock = time.perf_counter()
             fmom += self._surface_tension_pair_flux(state, g)
+            st_time = time.perf_counter() - st_clock
+            self.timings["surface_tension"] = self.timings.get("surface_tension", 0.0) + st_time
         dm, dmom, dv = gather(n, fm, fmom, q, pstart, pindex, psign, xdot, g.boundary,
                               state.mass, self._gravity)
         if self.prescribed_velocity is not None:
             dm = np.zeros(n)
             dmom = np.zeros((n, 3))
-        self.timings["fluxes"] = self.timings.get("fluxes", 0.0) + time.perf_counter() - clock
+        self.timings["fluxes"] = self.timings.get("fluxes", 0.0) + time.perf_counter() - clock \
+            - st_time
         return Evaluation(g, rho, p, c, Rates(xdot, dm, dmom, dv))
 
     def _surface_tension_pair_flux(self, state: State, g: Geometry) -> np.ndarray:
