@@ -9,7 +9,6 @@ import json
 import numpy as np
 
 from fvpm.cases import run_case
-from fvpm.geometry import compute_geometry
 
 MASS_DRIFT_MAX = 1e-12       # measured ≤ 4e-15
 MOMENTUM_DRIFT_MAX = 1e-10   # measured ≤ 3e-17
@@ -74,42 +73,3 @@ def test_damped_oscillation_fit_recovers_a_known_signal():
     assert abs(2.0 * np.pi / measured_period(t, d) / omega - 1.0) > 3e-3  # the biased estimate
     clean = c + amp * np.exp(-t / tau) * np.sin(omega * t)
     assert np.abs(damped_oscillation(t, *fit) - clean).max() < 0.02 * amp  # measured 0.15 %
-
-
-def test_strain_mode_stiffness_gives_rayleigh_for_a_sphere():
-    """On the closed-form area and volume of a strained sphere (a spheroid), the stiffness
-    and inertia of discrete_rayleigh_period give Rayleigh's ω² = 8γ/(ρR³)."""
-    from fvpm.cases.drop_analysis import strain_mode_stiffness
-    big_r = 1.3e-3
-
-    def spheroid(e, s):
-        a, c = big_r * (1.0 + s - 0.5 * e), big_r * (1.0 + s + e)
-        if c > a:
-            ecc = np.sqrt(1.0 - (a / c) ** 2)
-            area = 2.0 * np.pi * a * a * (1.0 + c / (a * ecc) * np.arcsin(ecc))
-        elif c < a:
-            ecc = np.sqrt(1.0 - (c / a) ** 2)
-            area = 2.0 * np.pi * a * a * (1.0 + (1.0 - ecc ** 2) / ecc * np.arctanh(ecc))
-        else:
-            area = 4.0 * np.pi * a * a
-        return area, 4.0 / 3.0 * np.pi * a * a * c
-
-    inertia_per_rho = 2.0 * np.pi * big_r ** 5 / 5.0       # ∫ |ξ|² dV over the sphere
-    omega2 = strain_mode_stiffness(spheroid) / inertia_per_rho * big_r ** 3
-    assert abs(omega2 / 8.0 - 1.0) < 1e-6    # measured 3e-8 (round-off / h²)
-
-
-def test_discrete_rayleigh_period_scales_with_the_correction():
-    """The particle drop's own period: ∝ 1/√factor (the factor scales γ), and the same for
-    the drop moved away from the origin (the mode is taken about the centre of mass)."""
-    from fvpm.cases.drop_analysis import discrete_rayleigh_period
-    from fvpm.particles import lattice_ball
-    pos, radii = lattice_ball(1e-3, 1e-3 / 3, 1.2)
-    mass = 1000.0 * compute_geometry(pos, radii).volume
-    p1 = discrete_rayleigh_period(pos, radii, mass, 0.072)
-    p2 = discrete_rayleigh_period(pos, radii, mass, 0.072, factor=0.81)
-    rayleigh = 2.0 * np.pi / np.sqrt(8.0 * 0.072 / (1000.0 * 1e-9))
-    assert 0.5 < p1 / rayleigh < 2.0
-    assert abs(p2 / p1 - 1.0 / 0.9) < 1e-12
-    p3 = discrete_rayleigh_period(pos + np.array([1e-3, -2e-3, 3e-3]), radii, mass, 0.072)
-    assert abs(p3 / p1 - 1.0) < 1e-5     # measured 1.2e-7: round-off / h² of the differences

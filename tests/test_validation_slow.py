@@ -64,15 +64,15 @@ def oscillating_drop_runs(tmp_path_factory):
     return run_case("oscillating-drop", tmp_path_factory.mktemp("osc"))["results"]["runs"]
 
 
-@pytest.mark.xfail(strict=True, reason="period measured +4 % (with correction), −5 % (without)")
+@pytest.mark.xfail(strict=True, reason="period +2.3 % at R/Δx = 5 (+1.9 % at R/Δx = 8)")
 def test_oscillating_drop_period_target(oscillating_drop_runs):
     """Issue target: period within 2 % of Rayleigh's."""
     assert abs(oscillating_drop_runs[0]["period_error"]) < 0.02
 
 
 def test_oscillating_drop_brackets_rayleigh(oscillating_drop_runs):
-    """The runs with and without the correction bracket Rayleigh's period (measured +4 % and
-    −5 %), each within 8 %."""
+    """The runs with and without the correction bracket Rayleigh's period (measured +2.3 % and
+    −6.8 %), each within 8 %."""
     with_c = [r for r in oscillating_drop_runs if r["correction"]][0]
     without = [r for r in oscillating_drop_runs if not r["correction"]][0]
     assert 0.0 < with_c["period_error"] < 0.08

@@ -63,7 +63,6 @@ GRADIENT_DET_TOL = 1e-6
 #: both slopes vanish); smaller than any slope that matters.
 LIMITER_EPS = 1e-12
 
-#: Strain step of the finite differences in fvpm.cases.drop_analysis.discrete_rayleigh_period
-#: (dimensionless). The fourth-order stencil's truncation error is O(h⁴) ≈ 1e-16; round-off
-#: of the exact areas (1e-14 relative) divided by h² gives about 1e-6 relative in A''.
-MODE_STRAIN_STEP = 1e-4
+#: Relative resolution at which fvpm.cases.drop_analysis.fit_damped_oscillation stops refining
+#: ω (far below the 1e-3 noise of any measured period).
+FIT_OMEGA_TOL = 1e-9

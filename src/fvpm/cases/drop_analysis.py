@@ -1,18 +1,11 @@
-"""Analysis of drop oscillations: period and decay estimates from a deformation signal, and
-the n = 2 period of the particle drop itself, predicted from its exact geometry.
-
-The prediction separates what the particle representation does to Rayleigh's frequency (its
-surface stiffness and where its mass sits) from what time integration and numerical
-dissipation add: a run that matches it has no other period error.
-"""
+"""Analysis of drop oscillations: period and decay estimates from a deformation signal."""
 
 import numpy as np
 
-from fvpm.constants import MODE_STRAIN_STEP
-from fvpm.geometry import compute_geometry
+from fvpm.constants import FIT_OMEGA_TOL
 
 __all__ = ["measured_period", "measured_decay_time", "fit_damped_oscillation",
-           "damped_oscillation", "strain_mode_stiffness", "discrete_rayleigh_period"]
+           "damped_oscillation"]
 
 
 def measured_period(t, d):
@@ -50,10 +43,11 @@ def _damped_fit_residual(t, d, omega, rate):
 def fit_damped_oscillation(t, d, omega_guess):
     """Fit d(t) = c + A e^(−t/τ) cos(ωt + φ) by least squares; returns (ω, τ, c, A, φ).
 
-    The mean offset c absorbs the small static deformation a lattice drop settles to, which
-    biases zero-crossing periods. (c, a, b) are solved linearly for each (ω, 1/τ); these two
-    are found by a grid search (ω in [0.5, 2]·omega_guess, 1/τ in [0, ω/2]) refined by
-    shrinking the grid around the best point until ω is fixed to 1e-9 relative.
+    The offset c absorbs the mean deformation the drop oscillates about (the rest shape of the
+    particles and the prolate bias of a finite amplitude), which biases zero-crossing periods.
+    (c, a, b) are solved linearly for each (ω, 1/τ); these two are found by a grid search
+    (ω in [0.5, 2]·omega_guess, 1/τ in [0, ω/2]) refined by shrinking the grid around the best
+    point until ω is fixed to FIT_OMEGA_TOL relative.
     """
     t, d = np.asarray(t, dtype=np.float64), np.asarray(d, dtype=np.float64)
     w_lo, w_hi, l_lo, l_hi = 0.5 * omega_guess, 2.0 * omega_guess, 0.0, 0.5 * omega_guess
@@ -65,7 +59,7 @@ def fit_damped_oscillation(t, d, omega_guess):
         dw, dl = 2.0 * (ws[1] - ws[0]), 2.0 * (ls[1] - ls[0])
         w_lo, w_hi = max(w - dw, 1e-3 * omega_guess), w + dw
         l_lo, l_hi = max(lam - dl, 0.0), lam + dl
-        if dw < 1e-9 * w:
+        if dw < FIT_OMEGA_TOL * w:
             break
     _, w, lam = best
     _, (c, a, b) = _damped_fit_residual(t, d, w, lam)
@@ -77,45 +71,3 @@ def damped_oscillation(t, omega, tau, offset, amplitude, phase):
     """c + A e^(−t/τ) cos(ωt + φ), the model of :func:`fit_damped_oscillation`."""
     return offset + amplitude * np.exp(-np.asarray(t) / tau) * np.cos(omega * np.asarray(t)
                                                                         + phase)
-
-
-def strain_mode_stiffness(area_volume, h=MODE_STRAIN_STEP):
-    """Capillary stiffness per γ of the n = 2 strain mode, K/γ = A'' − λ V'' [m²].
-
-    ``area_volume(e, s)`` returns (A, V) of the body whose points move to (1 + s) x + e ξ,
-    ξ = (−x/2, −y/2, z): e is the mode amplitude, s a uniform dilation. A'' and V'' are
-    fourth-order central differences in e; λ = dA/dV under the dilation (central differences
-    in s) is the Lagrange multiplier of the volume: γλ is the pressure jump that balances the
-    body's surface at rest by virtual work (2/R for a sphere), and −γλV'' is the work of that
-    pressure on the second-order volume change of the strain.
-    """
-    f = [area_volume(k * h, 0.0) for k in (-2, -1, 0, 1, 2)]
-    area, vol = np.array([x[0] for x in f]), np.array([x[1] for x in f])
-    stencil = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / (12.0 * h * h)
-    (a_lo, v_lo), (a_hi, v_hi) = area_volume(0.0, -h), area_volume(0.0, h)
-    lam = (a_hi - a_lo) / (v_hi - v_lo)
-    return float(stencil @ area - lam * (stencil @ vol))
-
-
-def discrete_rayleigh_period(positions, radii, mass, gamma, factor=1.0):
-    """Period [s] of the n = 2 mode of a particle drop, from its exact geometry, no dynamics.
-
-    The particles are moved along Rayleigh's mode, the linear strain ξ_i = (−x/2, −y/2, z)
-    about the centre of mass (radii fixed), and ω² = K/M with K = factor·γ·K/γ of
-    :func:`strain_mode_stiffness` on the exact free-surface area and union volume, and the
-    inertia M = Σ m_i |ξ_i|² of the mass at the centres. For a continuous sphere the same
-    formula gives Rayleigh's ω² = 8γ/(ρR³) (tested). ``factor`` is eq 29's (1 − 1/η²) when all
-    pairs share it (equal radii). Units: positions and radii [m], mass [kg], γ [N/m].
-    """
-    positions = np.asarray(positions, dtype=np.float64)
-    com = np.average(positions, axis=0, weights=mass)
-    x = positions - com
-    xi = np.column_stack([-0.5 * x[:, 0], -0.5 * x[:, 1], x[:, 2]])
-
-    def area_volume(e, s):
-        g = compute_geometry(np.ascontiguousarray(com + (1.0 + s) * x + e * xi), radii)
-        return g.exposed_area.sum(), g.volume.sum()
-
-    stiffness = factor * gamma * strain_mode_stiffness(area_volume)
-    inertia = float(np.dot(mass, (xi * xi).sum(axis=1)))
-    return float(2.0 * np.pi * np.sqrt(inertia / stiffness))

@@ -5,12 +5,12 @@ potential-flow velocity of the n = 2 mode, u = U0 (−x, −y, 2z)/R about its c
 oscillate under surface tension. The deformation D(t) = ⟨z²⟩ − ½⟨x² + y²⟩ (mass-weighted,
 about the centre of mass) oscillates with ω² = n(n−1)(n+2) γ/(ρR³) = 8γ/(ρR³) and decays as
 exp(−t/τ), τ = R²/((n−1)(2n+1)ν) = R²/(5ν) (NOTES §9). Period and decay time come from a
-least-squares fit of D = c + A e^(−t/τ) cos(ωt + φ) (the offset c is the small static
-deformation the lattice settles to); zero-crossing and peak-ratio estimates are reported
-beside them, and so is the period the particle drop itself has by its exact geometry
-(``fvpm.cases.drop_analysis.discrete_rayleigh_period``: surface stiffness and inertia of the
-particles along Rayleigh's strain mode, no dynamics). R is the radius of the sphere of the union volume. Run with and without the
-correction factor of eq 29.
+least-squares fit of D = c + A e^(−t/τ) cos(ωt + φ) (the offset c is the mean deformation
+the drop oscillates about); zero-crossing and peak-ratio estimates are reported beside them
+(zero crossings are biased by c, most when the run holds few of them). R is the radius of
+the sphere of the drop's mass at ρ0, which is the initial union volume (see the comment in
+``analyse`` on why not the current one). Run with and without the correction factor of
+eq 29.
 """
 
 from pathlib import Path
@@ -26,7 +26,6 @@ from fvpm.cases.common import (
 )
 from fvpm.cases.drop_analysis import (
     damped_oscillation,
-    discrete_rayleigh_period,
     fit_damped_oscillation,
     measured_decay_time,
     measured_period,
@@ -73,7 +72,11 @@ def _one(config, out_dir, correction, name):
     def analyse(final, ev, rows, model):
         nonlocal fit
         t, d = np.array(signal).T
-        r_eq = float((3.0 * ev.geometry.volume.sum() / (4.0 * np.pi)) ** (1.0 / 3.0))
+        # Rayleigh's ω² = 8γ/(ρR³) needs only ρR³ = 3M/(4π), which mass conservation keeps
+        # exact; the union volume itself shrinks by Δp/(ρ0 a²) ≈ 2 % as the Laplace pressure
+        # compresses the weakly compressible drop, so R is taken from the mass at ρ0.
+        r_eq = float((3.0 * state.mass.sum() / (4.0 * np.pi * f.density)) ** (1.0 / 3.0))
+        r_union = float((3.0 * ev.geometry.volume.sum() / (4.0 * np.pi)) ** (1.0 / 3.0))
         omega = np.sqrt(8.0 * f.surface_tension / (f.density * r_eq ** 3))
         period_ref = 2.0 * np.pi / omega
         tau_ref = r_eq ** 2 / (5.0 * f.viscosity / f.density) if f.viscosity > 0 else None
@@ -81,17 +84,13 @@ def _one(config, out_dir, correction, name):
         fit = fit_damped_oscillation(t, d, omega)
         omega_fit, tau, offset, amplitude, _ = fit
         period = 2.0 * np.pi / omega_fit
-        eta = 2.0 * radii[0] / dx
-        predicted = discrete_rayleigh_period(pos, radii, state.mass, f.surface_tension,
-                                             1.0 - 1.0 / eta ** 2 if correction else 1.0)
         res = {"correction": correction, "particles": len(radii), "radius_m": r_eq,
+               "radius_final_union_m": r_union,
                "period_s": period, "period_error": period / period_ref - 1.0,
                "decay_time_s": tau, "deformation_offset_m2": offset,
                "deformation_amplitude_m2": amplitude,
                "period_zero_crossings_s": crossings,
-               "decay_time_peaks_s": measured_decay_time(t, d),
-               "period_geometric_s": predicted,
-               "period_geometric_error": predicted / period_ref - 1.0}
+               "decay_time_peaks_s": measured_decay_time(t, d)}
         res.update(conservation_results(rows))
         np.savetxt(Path(out_dir) / "deformation.csv", np.column_stack([t, d]), delimiter=",",
                    header="t,deformation", comments="")
