@@ -94,7 +94,8 @@ def test_cube_drop_coarse_targets(cube_drop_coarse):
 def test_cube_drop_coarse_becomes_a_sphere(cube_drop_coarse):
     """Sphericity rises from 0.79 to above 0.9 (measured 0.94) and Δp is within 10 % of
     Young–Laplace (measured −6.2 %); mass and momentum are conserved to round-off."""
-    assert cube_drop_coarse["sphericity_initial"] < 0.8 < 0.9 < cube_drop_coarse["sphericity"]
+    assert cube_drop_coarse["sphericity_initial"] < 0.8
+    assert cube_drop_coarse["sphericity"] > 0.9
     assert abs(cube_drop_coarse["pressure_jump_error"]) < 0.10
     assert cube_drop_coarse["mass_drift_relative"] < 1e-12
     assert cube_drop_coarse["momentum_drift_normalised"] < 1e-10

@@ -66,3 +66,7 @@ LIMITER_EPS = 1e-12
 #: Relative resolution at which fvpm.cases.drop_analysis.fit_damped_oscillation stops refining
 #: ω (far below the 1e-3 noise of any measured period).
 FIT_OMEGA_TOL = 1e-9
+
+#: Pictures of particles coloured by pressure (fvpm.cases.cube_drop): a field whose span is
+#: below this [Pa] is uniform to round-off (the start, |p| ~ 1e-12 Pa) and drawn in one colour.
+PLOT_UNIFORM_PRESSURE_SPAN = 1.0

@@ -24,6 +24,7 @@ from fvpm.cases.common import (
     fluid_state,
     run_with_output,
 )
+from fvpm.constants import PLOT_UNIFORM_PRESSURE_SPAN
 
 NAME = "cube-drop"
 #: the final radius the paper reports for Fig. 2 [m]
@@ -133,7 +134,12 @@ def _plot_particles(path, frames, config):
         com = np.average(s.positions, axis=0, weights=s.mass)
         rel = (s.positions - com) * 1e3
         sl = np.abs(rel[:, 1]) < s.radii[0] * 1e3
-        sc = ax.scatter(rel[sl, 0], rel[sl, 2], c=ev.pressure[sl], s=30, cmap="coolwarm")
+        p = ev.pressure[sl]
+        lo, hi = float(p.min()), float(p.max())
+        if hi - lo < PLOT_UNIFORM_PRESSURE_SPAN:     # uniform to round-off: one colour
+            mid, half = 0.5 * (lo + hi), 0.5 * PLOT_UNIFORM_PRESSURE_SPAN
+            lo, hi = mid - half, mid + half
+        sc = ax.scatter(rel[sl, 0], rel[sl, 2], c=p, s=30, cmap="coolwarm", vmin=lo, vmax=hi)
         ax.quiver(rel[sl, 0], rel[sl, 2], force[sl, 0], force[sl, 2], color="k", width=0.004)
         ax.set_aspect("equal")
         ax.set_xlabel("x [mm]")
