@@ -55,7 +55,7 @@ def test_cube_drop_coarse_short(tmp_path):
 def test_damped_oscillation_fit_recovers_a_known_signal():
     """The fit recovers ω, τ and the offset of a synthetic D(t) sampled like a run (uneven
     steps, 1 % noise), where zero crossings are biased by the offset."""
-    from fvpm.cases.oscillating_drop import (
+    from fvpm.cases.drop_analysis import (
         damped_oscillation,
         fit_damped_oscillation,
         measured_period,
