@@ -1,17 +1,19 @@
-"""Benchmark of the FVPM flow solver: particle-steps per second on a 20³ block of water.
+"""Benchmark of the FVPM flow solver: cost of a time step against one exact geometry.
 
-A 20³ cubic block (spacing 0.25 mm, r/Δx = 1.2, free surface all round, gravity, viscosity)
-is advanced by a fixed number of SSP-RK3 steps after a warm-up step (numba compilation
-excluded). The table splits the wall time per particle-step into neighbour search (spatial
-sort + cell list), geometry (partition of every sphere), assembly (pair and particle arrays),
-fluxes (gradients, interface fluxes, gathering), the surface-tension pair force of eq 29 (with
---surface-tension; the exact ∂A_free/∂x_i it uses is accumulated inside the geometry kernel,
-from the free-surface arcs already built, and is part of "geometry") and integration
-(Runge–Kutta updates). One
-step evaluates the right-hand side three times. The machine is shared and noisy: compare
-numbers only within one run.
+A cubic block of water (n³ particles, spacing 0.25 mm, r/Δx = 1.2, jitter 0.05 Δx, free
+surface all round, gravity, viscosity) is advanced by a fixed number of SSP-RK3 steps, the
+way the time loop does it (step, wrap, time-step limit, spatial re-sort), after a warm-up step
+(numba compilation excluded), once with each ``numerics.geometry_update``. For each, the wall
+time per particle-step is split into spatial sort, neighbour search, geometry (partition of
+every sphere), assembly (pair bundle and particle arrays), fluxes (gradients, interface
+fluxes, gathering), the surface-tension pair force of eq 29 (with --surface-tension; the
+exact ∂A_free/∂x_i it uses is accumulated inside the geometry kernel and is part of
+"geometry"), integration (Runge–Kutta updates) and the rest. The last column is the step
+cost over the cost of one geometry evaluation of the same state (neighbours + geometry +
+assembly, timed alone, best of three): the target of the speed issue is ≤ 1.3 with one
+geometry per step. The machine is shared and noisy: compare numbers only within one run.
 
-Run:  python benchmarks/bench_solver.py [--n 20] [--steps 5] [--order 2] [--flux ausm+up]
+Run:  python benchmarks/bench_solver.py [--n 16] [--steps 5] [--order 2] [--flux ausm+up]
                                         [--surface-tension 0.072]
 """
 
@@ -24,53 +26,79 @@ import numpy as np
 
 from fvpm.cases import load_case_config
 from fvpm.cases.common import fluid_state
+from fvpm.geometry import geometry_in_order
+from fvpm.options import FLUXES, GEOMETRY_UPDATES
 from fvpm.particles import cubic_lattice
 from fvpm.solver import Model
+
+PARTS = ("sort", "neighbours", "geometry", "assembly", "fluxes", "surface_tension",
+         "integration")
+
+
+def _run(config, state, steps, dx):
+    model = Model(config, reference_spacing=dx)
+    state = model.prepare(state)
+    ev = model.evaluate(state)
+
+    def one_step(state, ev):
+        state, ev = model.advance(state, model.time_step(state, ev))
+        return model.in_spatial_order(model.wrap(state)), ev
+
+    state, ev = one_step(state, ev)                 # warm-up (compilation)
+    best_geo = min(_time_geometry(model, state) for _ in range(3))
+    model.timings.clear()
+    start = time.perf_counter()
+    for _ in range(steps):
+        state, ev = one_step(state, ev)
+    return time.perf_counter() - start, dict(model.timings), best_geo
+
+
+def _time_geometry(model, state):
+    clock = time.perf_counter()
+    geometry_in_order(state.positions, state.radii, model.domain)
+    return time.perf_counter() - clock
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--n", type=int, default=20, help="block of n³ particles (default 20)")
+    p.add_argument("--n", type=int, default=16, help="block of n³ particles (default 16)")
     p.add_argument("--steps", type=int, default=5, help="timed steps (default 5)")
     p.add_argument("--order", type=int, default=2, choices=(1, 2))
-    p.add_argument("--flux", default="ausm+up", choices=("ausm+up", "rusanov"))
+    p.add_argument("--flux", default="ausm+up", choices=tuple(FLUXES))
     p.add_argument("--surface-tension", type=float, default=0.0, metavar="GAMMA",
                    help="γ [N/m] of the eq 29 pair force (default 0: off)")
     args = p.parse_args(argv)
-    config = load_case_config("free-drop", [f"numerics.order={args.order}",
-                                            f"numerics.flux='{args.flux}'",
-                                            f"fluid.surface_tension={args.surface_tension}"])
-    dx = config.param("spacing")
-    centres, radii = cubic_lattice(args.n, dx, config.param("kernel_ratio"), jitter=0.05, seed=1)
-    state = fluid_state(centres, radii, config.fluid.density, np.zeros_like(centres))
-    model = Model(config, reference_spacing=dx)
-    ev = model.evaluate(state)
-    state = model.step(state, model.time_step(state, ev), first=ev)   # warm-up (compilation)
-    ev = model.evaluate(state)
-    model.timings.clear()
-    start = time.perf_counter()
-    for _ in range(args.steps):
-        state = model.step(state, model.time_step(state, ev), first=ev)
-        ev = model.evaluate(state)
-    wall = time.perf_counter() - start
-    n = len(radii)
+    results = {}
+    for update in GEOMETRY_UPDATES:
+        config = load_case_config("free-drop", [f"numerics.order={args.order}",
+                                                f"numerics.flux='{args.flux}'",
+                                                f"numerics.geometry_update='{update}'",
+                                                f"fluid.surface_tension={args.surface_tension}"])
+        dx = config.param("spacing")
+        centres, radii = cubic_lattice(args.n, dx, config.param("kernel_ratio"), jitter=0.05,
+                                       seed=1)
+        state = fluid_state(centres, radii, config.fluid.density, np.zeros_like(centres))
+        results[update] = _run(config, state, args.steps, dx)
+    n = args.n ** 3
     ps = n * args.steps
-    t = model.timings
-    rows = [("neighbour search", t.get("sort", 0.0) + t.get("neighbours", 0.0)),
-            ("geometry", t.get("geometry", 0.0)), ("assembly", t.get("assembly", 0.0)),
-            ("fluxes", t.get("fluxes", 0.0)),
-            ("surface tension (eq 29)", t.get("surface_tension", 0.0)),
-            ("integration", t.get("integration", 0.0))]
-    other = wall - sum(v for _, v in rows)
-    rows.append(("other (time step, checks)", other))
     print(f"fvpm solver benchmark: {n} particles ({args.n}³ block, r/Δx = 1.2, jitter 0.05 Δx), "
           f"{args.steps} SSP-RK3 steps, order {args.order}, flux {args.flux}, "
-          f"γ = {args.surface_tension} N/m, "
-          f"{numba.get_num_threads()} numba threads")
-    print(f"particle-steps per second: {ps / wall:,.0f}   (wall {wall:.2f} s)")
-    print(f"{'part':<28}{'µs / particle-step':>20}{'share':>9}")
-    for name, sec in rows:
-        print(f"{name:<28}{sec / ps * 1e6:>20.1f}{sec / wall:>9.1%}")
+          f"γ = {args.surface_tension} N/m, {numba.get_num_threads()} numba threads")
+    print(f"{'µs / particle-step':<22}" + "".join(f"{u:>14}" for u in GEOMETRY_UPDATES))
+    for part in PARTS:
+        print(f"{part:<22}" + "".join(f"{results[u][1].get(part, 0.0) / ps * 1e6:>14.1f}"
+                                      for u in GEOMETRY_UPDATES))
+    print(f"{'other':<22}" + "".join(
+        f"{(results[u][0] - sum(results[u][1].values())) / ps * 1e6:>14.1f}"
+        for u in GEOMETRY_UPDATES))
+    print(f"{'step total':<22}" + "".join(f"{results[u][0] / ps * 1e6:>14.1f}"
+                                          for u in GEOMETRY_UPDATES))
+    print(f"{'one geometry':<22}" + "".join(f"{results[u][2] / n * 1e6:>14.1f}"
+                                            for u in GEOMETRY_UPDATES))
+    print(f"{'step / geometry':<22}" + "".join(
+        f"{results[u][0] / args.steps / results[u][2]:>14.2f}" for u in GEOMETRY_UPDATES))
+    print(f"{'particle-steps / s':<22}" + "".join(f"{ps / results[u][0]:>14,.0f}"
+                                                  for u in GEOMETRY_UPDATES))
     return 0
 
 

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from fvpm.domain import Domain
 from fvpm.geometry import compute_geometry
 from fvpm.neighbours import brute_force_pairs, find_neighbours
 from fvpm.particles import cubic_lattice
@@ -65,16 +66,18 @@ def test_periodic_neighbours_match_brute_force(box):
     rng = np.random.default_rng(2)
     centres = rng.uniform(0.0, 5.0, (300, 3))
     radii = rng.uniform(0.1, 1.2, 300)
-    assert np.array_equal(find_neighbours(centres, radii, np.array(box)).pairs,
-                          brute_force_pairs(centres, radii, box))
+    domain = Domain.from_box(box)
+    assert np.array_equal(find_neighbours(centres, radii, domain).pairs,
+                          brute_force_pairs(centres, radii, domain))
 
 
 def test_small_periodic_box_has_no_duplicate_pairs():
     """With fewer than 3 cells along a periodic axis, wrapped cells must not be visited twice."""
     centres, radii = cubic_lattice(4, 1.0, 1.0, jitter=0.1, seed=0)
-    nb = find_neighbours(centres, radii, np.array([4.0, 4.0, 4.0]))
+    domain = Domain.from_box([4.0, 4.0, 4.0])
+    nb = find_neighbours(centres, radii, domain)
     assert np.array_equal(nb.pairs, np.unique(nb.pairs, axis=0))
-    assert np.array_equal(nb.pairs, brute_force_pairs(centres, radii, (4.0, 4.0, 4.0)))
+    assert np.array_equal(nb.pairs, brute_force_pairs(centres, radii, domain))
 
 
 @pytest.mark.parametrize("box, match", [

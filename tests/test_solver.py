@@ -60,17 +60,22 @@ def test_free_drop_momentum_gain_is_m_g_t(tmp_path):
     assert len(list((tmp_path / "snapshots").glob("*.vtp"))) >= 2
 
 
-def test_rotating_ball_volumes(tmp_path):
+@pytest.mark.parametrize("update, order", [("mid-step", 2.0), ("every-stage", 3.0)])
+def test_rotating_ball_volumes(tmp_path, update, order):
     """Rigid rotation keeps every V_i to round-off (spherical kernels have no directionality);
-    in the fluid run the eq-4 volumes follow the geometric ones to the time error of SSP-RK3.
-    Measured: 1e-14 (volumes), 2e-15 (eq-4 rate), order 2.9 in Δt."""
-    out = run_case("rotating-ball", tmp_path, ["run.t_end=1.5e-3", "case.kinematic_samples=5"])
+    in the fluid run the eq-4 volumes follow the geometric ones to the time error: of the
+    midpoint rule with the mid-step geometry, of SSP-RK3 with the geometry at every stage.
+    Measured: 1e-14 (volumes), 2e-15 (eq-4 rate), order 2.00 (mid-step) and 2.9 (every
+    stage) in Δt."""
+    out = run_case("rotating-ball", tmp_path, ["run.t_end=1.5e-3", "case.kinematic_samples=5",
+                                               f"numerics.geometry_update='{update}'"])
     res = out["results"]
+    assert out["references"]["volume_mismatch_order_in_dt"] == order
     assert res["kinematic"]["volume_change_relative_max"] < 1e-12
     assert res["kinematic"]["eq4_rate_relative_max"] < 1e-12
     assert res["mass_drift_relative"] < MASS_DRIFT_MAX
     assert res["momentum_drift_normalised"] < MOMENTUM_DRIFT_MAX
-    assert 2.5 < res["volume_mismatch_order_in_dt"] < 3.5
+    assert order - 0.5 < res["volume_mismatch_order_in_dt"] < order + 0.5
     assert (tmp_path / "half_dt" / "diagnostics.csv").exists()
 
 
@@ -122,13 +127,13 @@ def test_failed_run_is_recorded(tmp_path, monkeypatch):
     'failed' and the error (the diagnostics written so far stay on disk)."""
     from fvpm.solver.integrator import Model
 
-    original = Model.step
+    original = Model.advance
 
-    def bad_step(self, state, dt, first=None):
-        new = original(self, state, dt, first)
-        return new.with_(momentum=np.full_like(new.momentum, np.nan))
+    def bad_step(self, state, dt):
+        new, ev = original(self, state, dt)
+        return new.with_(momentum=np.full_like(new.momentum, np.nan)), ev
 
-    monkeypatch.setattr(Model, "step", bad_step)
+    monkeypatch.setattr(Model, "advance", bad_step)
     with pytest.raises(FloatingPointError, match="not finite"):
         run_case("free-drop", tmp_path, ["run.t_end=1e-3", "numerics.order=1"])
     summary = json.loads((tmp_path / "summary.json").read_text())

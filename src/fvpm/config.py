@@ -20,6 +20,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
+from fvpm.options import FLUXES, GEOMETRY_UPDATES, INTEGRATORS, LIMITERS
+
 __all__ = ["Config", "FluidConfig", "NumericsConfig", "RunConfig", "ConfigError",
            "build_config", "parse_override"]
 
@@ -48,7 +50,8 @@ class NumericsConfig:
     cfl: acoustic Courant number; viscous_factor, capillary_factor: safety factors of the
     viscous and capillary time-step limits (NOTES §8); ale: strength of the particle-shifting
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
-    surface_tension_correction: apply eq 29's factor (1 − 1/η²), η = (r_i + r_j)/d_ref."""
+    surface_tension_correction: apply eq 29's factor (1 − 1/η²), η = (r_i + r_j)/d_ref;
+    geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES)."""
 
     flux: str = "ausm+up"
     order: int = 2
@@ -60,6 +63,7 @@ class NumericsConfig:
     ale: float = 0.0
     mach_cutoff: float = 0.1
     surface_tension_correction: bool = True
+    geometry_update: str = "mid-step"
 
 
 @dataclass(frozen=True)
@@ -105,6 +109,11 @@ def _plain(v):
 # allowed values: (type, check, description)
 _POSITIVE = (lambda v: v > 0.0, "> 0")
 _NONNEG = (lambda v: v >= 0.0, ">= 0")
+def _one_of(names):
+    """(check, description) of a value that must be one of ``names``."""
+    return (lambda v: v in names, "one of " + ", ".join(repr(n) for n in names))
+
+
 _RULES = {
     "fluid": {
         "density": (float, *_POSITIVE),
@@ -115,17 +124,17 @@ _RULES = {
         "surface_tension": (float, *_NONNEG),
     },
     "numerics": {
-        "flux": (str, lambda v: v in ("ausm+up", "rusanov"), "one of 'ausm+up', 'rusanov'"),
+        "flux": (str, *_one_of(tuple(FLUXES))),
         "order": (int, lambda v: v in (1, 2), "1 or 2"),
-        "limiter": (str, lambda v: v in ("van-albada", "minmod", "none"),
-                    "one of 'van-albada', 'minmod', 'none'"),
-        "integrator": (str, lambda v: v in ("ssp-rk3", "ssp-rk2"), "one of 'ssp-rk3', 'ssp-rk2'"),
+        "limiter": (str, *_one_of(tuple(LIMITERS))),
+        "integrator": (str, *_one_of(INTEGRATORS)),
         "cfl": (float, lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
         "viscous_factor": (float, lambda v: 0.0 < v <= 0.5, "in (0, 0.5]"),
         "capillary_factor": (float, lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
         "ale": (float, lambda v: 0.0 <= v <= 1.0, "in [0, 1]"),
         "mach_cutoff": (float, lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
         "surface_tension_correction": (bool, lambda v: True, "true or false"),
+        "geometry_update": (str, *_one_of(GEOMETRY_UPDATES)),
     },
     "run": {
         "t_end": (float, *_POSITIVE),

@@ -14,6 +14,9 @@ __all__ = [
     "EMPTY_SURFACE_TOL",
     "GRADIENT_DET_TOL",
     "LIMITER_EPS",
+    "FIT_OMEGA_TOL",
+    "PLOT_UNIFORM_PRESSURE_SPAN",
+    "RESORT_DISORDER",
 ]
 
 #: Two cap circles on one sphere whose planes agree to this (angle between axes and offset of
@@ -70,3 +73,8 @@ FIT_OMEGA_TOL = 1e-9
 #: Pictures of particles coloured by pressure (fvpm.cases.cube_drop): a field whose span is
 #: below this [Pa] is uniform to round-off (the start, |p| ~ 1e-12 Pa) and drawn in one colour.
 PLOT_UNIFORM_PRESSURE_SPAN = 1.0
+
+#: The solver keeps the particles sorted by neighbour-search cell (neighbours close in
+#: memory). Between steps it re-sorts them when more than this fraction of them are out of
+#: cell order; the order changes no result beyond round-off, only the speed.
+RESORT_DISORDER = 0.05

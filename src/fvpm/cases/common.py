@@ -4,6 +4,7 @@ import logging
 
 import numpy as np
 
+from fvpm.domain import Domain
 from fvpm.geometry import compute_geometry
 from fvpm.output import RunOutput
 from fvpm.solver import Model, State, simulate
@@ -15,11 +16,11 @@ __all__ = ["fluid_state", "run_with_output", "conservation_results", "drop_measu
 log = logging.getLogger(__name__)
 
 
-def fluid_state(positions, radii, density, velocity, box=None) -> State:
+def fluid_state(positions, radii, density, velocity, domain: Domain | None = None) -> State:
     """State with the given density (N,) or scalar [kg/m³] and velocity (N,3) [m/s]: the mass
     of each particle is ρ_i V_i with its exact geometric volume (eq 12), and the eq-4 volume
     starts equal to it."""
-    g = compute_geometry(positions, radii, box)
+    g = compute_geometry(positions, radii, None if domain is None else domain.periods)
     rho = np.broadcast_to(np.asarray(density, dtype=np.float64), radii.shape)
     mass = rho * g.volume
     momentum = mass[:, None] * np.asarray(velocity, dtype=np.float64)
@@ -45,16 +46,17 @@ def conservation_results(rows, external_force=(0.0, 0.0, 0.0), total_mass=None) 
     }
 
 
-def run_with_output(config, out_dir, state, analyse, box=None, dt_fixed=None, name=None,
+def run_with_output(config, out_dir, state, analyse, domain=None, dt_fixed=None, name=None,
                     reference_spacing=None, on_step=None):
     """simulate() inside a RunOutput; ``analyse(final_state, final_eval, rows, model)`` returns
     (results, references) for summary.json. Returns {"results", "references", "rows", …}.
 
     reference_spacing: d_ref of the surface-tension correction (the initial spacing).
-    on_step(state, evaluation, step): called after every step (case measurements).
+    on_step(state, evaluation, step): called after every step (case measurements; see
+    :func:`fvpm.solver.simulate` for what the evaluation holds).
     On an exception the RunOutput records status "failed" with the error, and re-raises.
     """
-    model = Model(config, box=box, reference_spacing=reference_spacing)
+    model = Model(config, domain=domain, reference_spacing=reference_spacing)
     with RunOutput(out_dir, name or config.case, config.as_dict(),
                    extra_columns=EXTRA_COLUMNS) as out:
         final, ev, rows = simulate(model, state, out, dt_fixed=dt_fixed, on_step=on_step)

@@ -96,11 +96,18 @@ def run(config, out_dir: Path) -> dict:
                     "volume_mismatch_eq4_final_half_dt": e2,
                     "volume_mismatch_order_in_dt": float(np.log2(e1 / e2)) if e2 > 0 else None})
         refs = {"kinematic": {"volume_change_relative_max": 1e-12, "eq4_rate_relative_max": 1e-12},
-                "volume_mismatch_order_in_dt": 3.0 if config.numerics.integrator == "ssp-rk3"
-                else 2.0}
+                "volume_mismatch_order_in_dt": expected_order(config)}
         return res, refs
 
     return run_with_output(config, out_dir, state, analyse, dt_fixed=dt0)
+
+
+def expected_order(config) -> float:
+    """Order in Δt of the eq-4/geometric volume mismatch: that of SSP-RK3 (3) or SSP-RK2 (2)
+    with the geometry at every stage; 2 with the mid-step geometry (a midpoint rule)."""
+    if config.numerics.geometry_update == "every-stage" and config.numerics.integrator == "ssp-rk3":
+        return 3.0
+    return 2.0
 
 
 def _first_dt(config, state):

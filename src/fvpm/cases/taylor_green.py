@@ -26,6 +26,7 @@ from fvpm.cases.common import (
     rewrite_summary,
     run_with_output,
 )
+from fvpm.domain import Domain
 from fvpm.fluxes import density as tait_density
 from fvpm.particles import cubic_lattice
 
@@ -60,8 +61,8 @@ def initial_state(config, n):
     f = config.fluid
     p = 0.25 * f.density * u0 * u0 * (np.cos(2 * k * x) + np.cos(2 * k * y))
     rho = tait_density(p, f.density, f.sound_speed, f.tait_exponent)
-    box = np.array([length, length, layers * dx])
-    return fluid_state(c, r, rho, vel, box), box
+    domain = Domain.from_box([length, length, layers * dx])
+    return fluid_state(c, r, rho, vel, domain), domain
 
 
 def run(config, out_dir: Path) -> dict:
@@ -73,7 +74,7 @@ def run(config, out_dir: Path) -> dict:
     table = []
     energy_curves = {}
     for n in resolutions:
-        state, box = initial_state(config, n)
+        state, domain = initial_state(config, n)
         folder = out_dir if n == resolutions[-1] else out_dir / f"n{n}"
 
         def analyse(final, ev, rows, model, n=n):
@@ -86,7 +87,7 @@ def run(config, out_dir: Path) -> dict:
             row.update(conservation_results(rows))
             return row, {"decay_rate": rate}
 
-        out = run_with_output(config, folder, state, analyse, box=box,
+        out = run_with_output(config, folder, state, analyse, domain=domain,
                               name=f"{NAME} n={n}")
         table.append(out["results"])
         energy_curves[n] = [(r["t"], r["kinetic_energy"]) for r in out["rows"]]

@@ -1,5 +1,6 @@
 """Exact geometry of overlapping spherical top-hat kernels (paper §III, NOTES §2–5)."""
 
-from fvpm.geometry.api import Geometry, compute_geometry
+from fvpm.geometry.api import Geometry, compute_geometry, geometry_in_order
+from fvpm.geometry.pairs import PairData
 
-__all__ = ["Geometry", "compute_geometry"]
+__all__ = ["Geometry", "PairData", "compute_geometry", "geometry_in_order"]

@@ -1,4 +1,6 @@
-"""Public entry point of the geometry: :func:`compute_geometry` and its result."""
+"""Entry points of the geometry: :func:`compute_geometry` (public, any particle order, inputs
+checked) and :func:`geometry_in_order` (the solver's: particles already in spatial order and
+checked once per run, results in that order)."""
 
 import logging
 import time
@@ -7,12 +9,14 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from fvpm.domain import Domain
 from fvpm.geometry.kernel import all_spheres, assemble
+from fvpm.geometry.pairs import PairData, pair_csr
 from fvpm.geometry.sphere import POLE_CANDIDATES, STATUS_DUPLICATE, STATUS_OK, STATUS_POLE
-from fvpm.neighbours import check_box, find_neighbours, spatial_order
+from fvpm.neighbours import find_neighbours, spatial_order
 from fvpm.validation import check_centres_radii
 
-__all__ = ["Geometry", "compute_geometry"]
+__all__ = ["Geometry", "compute_geometry", "geometry_in_order"]
 
 log = logging.getLogger(__name__)
 
@@ -21,31 +25,47 @@ log = logging.getLogger(__name__)
 class Geometry:
     """Exact geometry of N overlapping balls (top-hat spherical kernels), SI units.
 
-    pairs:          (P, 2) int64, all pairs with |x_i − x_j| < r_i + r_j, i < j, sorted.
-    gamma_ij:       (P, 3) [m²] Γ_ij, on sphere j inside ball i (eq 14–16, NOTES §2).
-    gamma_ji:       (P, 3) [m²] Γ_ji, on sphere i inside ball j.
-    delta:          (P, 3) [m²] Δ_ij = Γ_ij − Γ_ji (eq 5), antisymmetric.
     boundary:       (N, 3) [m²] B_i = −Σ_j Δ_ij (eq 7).
     exposed_area:   (N,) [m²] A_i, area of the part of sphere i inside no other ball.
     exposed_vector: (N, 3) [m²] E_i = ∫ n̂ dA over that part (equals B_i without walls).
     volume:         (N,) [m³] V_i = ∫ W_i/σ dV (eq 12); Σ_i V_i is the volume of the union.
     neighbour_count:(N,) int64, number of overlapping neighbours of each ball.
     free_surface_gradient: (N, 3) [m] ∂A_free/∂x_i, A_free = Σ_i A_i (eq 25–28, NOTES §6).
-    free_surface_gradient_pairs: (P, 3) [m] its pair terms: the part of ∂A_free/∂x_i due to
-        the free-surface arcs of pair (i, j); the same with the opposite sign for x_j.
+    pair_data:      the pairs and their vectors (:class:`fvpm.geometry.pairs.PairData`); the
+                    properties below are views of it:
+    pairs (P, 2) int64 (i < j, sorted), gamma_ij (P, 3) Γ_ij (on sphere j inside ball i,
+    eq 14–16), gamma_ji (P, 3) Γ_ji, delta (P, 3) Δ_ij = Γ_ij − Γ_ji (eq 5),
+    free_surface_gradient_pairs (P, 3) the part of ∂A_free/∂x_i due to the free-surface arcs
+    of pair (i, j) (the same with the opposite sign for x_j).
     """
 
-    pairs: np.ndarray
-    gamma_ij: np.ndarray
-    gamma_ji: np.ndarray
-    delta: np.ndarray
     boundary: np.ndarray
     exposed_area: np.ndarray
     exposed_vector: np.ndarray
     volume: np.ndarray
     neighbour_count: np.ndarray
     free_surface_gradient: np.ndarray
-    free_surface_gradient_pairs: np.ndarray
+    pair_data: PairData
+
+    @property
+    def pairs(self) -> np.ndarray:
+        return np.stack([self.pair_data.first, self.pair_data.second], axis=1)
+
+    @property
+    def gamma_ij(self) -> np.ndarray:
+        return self.pair_data.gamma_ij
+
+    @property
+    def gamma_ji(self) -> np.ndarray:
+        return self.pair_data.gamma_ji
+
+    @property
+    def delta(self) -> np.ndarray:
+        return self.pair_data.delta
+
+    @property
+    def free_surface_gradient_pairs(self) -> np.ndarray:
+        return self.pair_data.surface_gradient
 
 
 def compute_geometry(centres, radii, box=None, timings: dict | None = None) -> Geometry:
@@ -57,57 +77,101 @@ def compute_geometry(centres, radii, box=None, timings: dict | None = None) -> G
     timings: if a dict is given, the seconds spent in 'sort', 'neighbours', 'geometry' and
     'assembly' are added to it.
 
-    Raises ValueError on bad input (naming the argument and the first offending index) and on
-    two identical balls (same centre and radius), for which Γ is undefined.
+    Results are in the caller's order, pairs (i, j) with i < j sorted lexicographically (the
+    balls are sorted spatially inside, for speed). Raises ValueError on bad input (naming the
+    argument and the first offending index) and on two identical balls (same centre and
+    radius), for which Γ is undefined.
     """
     centres, radii = check_centres_radii(centres, radii)
-    box = check_box(box, radii)
+    domain = Domain.from_box(box).check(radii)
     clock = time.perf_counter()
-    perm = spatial_order(centres, radii, box) if len(radii) else np.empty(0, np.int64)
+    perm = spatial_order(centres, radii, domain) if len(radii) else np.empty(0, np.int64)
     c_sorted = np.ascontiguousarray(centres[perm])
     r_sorted = np.ascontiguousarray(radii[perm])
-    t_sort = time.perf_counter()
-    nb = find_neighbours(c_sorted, r_sorted, box)
-    t_nb = time.perf_counter()
-    kmax = int(nb.counts.max()) if len(radii) else 0
-    slot_gamma, slot_area, slot_grad, self_area, exp_area, exp_vec, status, margin = all_spheres(
-        c_sorted, r_sorted, box, nb.start, nb.index, kmax, POLE_CANDIDATES,
-        max(1, min(len(radii), 16 * numba.get_num_threads())))
-    t_geo = time.perf_counter()
-    _raise_on_status(status, margin, perm, nb, c_sorted, r_sorted)
-    pairs, gamma_ij, gamma_ji, boundary, volume, grad, grad_pair = assemble(
-        c_sorted, r_sorted, box, nb.start, nb.index, nb.reverse, slot_gamma, slot_area,
-        slot_grad, self_area, perm)
-    exposed_area = np.empty_like(exp_area)
-    exposed_area[perm] = exp_area
-    exposed_vector = np.empty_like(exp_vec)
-    exposed_vector[perm] = exp_vec
-    counts = np.empty_like(nb.counts)
-    counts[perm] = nb.counts
-    geometry = Geometry(
-        pairs=pairs, gamma_ij=gamma_ij, gamma_ji=gamma_ji, delta=gamma_ij - gamma_ji,
-        boundary=boundary, exposed_area=exposed_area, exposed_vector=exposed_vector,
-        volume=volume, neighbour_count=counts, free_surface_gradient=grad,
-        free_surface_gradient_pairs=grad_pair)
-    t_end = time.perf_counter()
     if timings is not None:
-        for key, dt in (("sort", t_sort - clock), ("neighbours", t_nb - t_sort),
-                        ("geometry", t_geo - t_nb), ("assembly", t_end - t_geo)):
+        timings["sort"] = timings.get("sort", 0.0) + time.perf_counter() - clock
+    g = geometry_in_order(c_sorted, r_sorted, domain, timings, perm)
+    return _permuted(g, perm)
+
+
+def geometry_in_order(centres, radii, domain: Domain, timings: dict | None = None,
+                      labels=None) -> Geometry:
+    """The geometry of balls given in (preferably spatial) order, results in that order.
+
+    centres (N, 3), radii (N,): contiguous float64, already checked (finite, r > 0), as the
+    solver does once per run; domain: checked. labels: (N,) int64 index to report for each
+    ball in errors (default: its position). Raises as :func:`compute_geometry`.
+    """
+    clock = time.perf_counter()
+    nb = find_neighbours(centres, radii, domain)
+    t_nb = time.perf_counter()
+    n = len(radii)
+    kmax = int(nb.counts.max()) if n else 0
+    slot_gamma, slot_area, slot_grad, self_area, exp_area, exp_vec, status, margin = all_spheres(
+        centres, radii, domain.periods, nb.start, nb.index, kmax, POLE_CANDIDATES,
+        max(1, min(n, 16 * numba.get_num_threads())))
+    t_geo = time.perf_counter()
+    labels = np.arange(n) if labels is None else labels
+    _raise_on_status(status, margin, labels, nb, centres, radii)
+    (first, second, disp, gamma_ij, gamma_ji, delta, area, sgrad, pair, sign, boundary, volume,
+     grad) = assemble(centres, radii, domain.periods, nb.start, nb.index, nb.reverse,
+                      slot_gamma, slot_area, slot_grad, self_area)
+    pd = PairData(first, second, disp, gamma_ij, gamma_ji, delta, area, sgrad, nb.start, pair,
+                  sign, n)
+    g = Geometry(boundary=boundary, exposed_area=exp_area, exposed_vector=exp_vec,
+                 volume=volume, neighbour_count=nb.counts, free_surface_gradient=grad,
+                 pair_data=pd)
+    if timings is not None:
+        for key, dt in (("neighbours", t_nb - clock), ("geometry", t_geo - t_nb),
+                        ("assembly", time.perf_counter() - t_geo)):
             timings[key] = timings.get(key, 0.0) + dt
-    return geometry
+    return g
 
 
-def _raise_on_status(status, margin, perm, nb, centres, radii):
+def _permuted(g: Geometry, perm: np.ndarray) -> Geometry:
+    """The geometry of the spatially sorted balls (sorted k = caller's perm[k]) in the
+    caller's order. A pair whose ends swap order has its antisymmetric quantities negated and
+    Γ_ij, Γ_ji exchanged (exact: no arithmetic but sign changes)."""
+    n = len(perm)
+
+    def particles(a):
+        out = np.empty_like(a)
+        out[perm] = a
+        return out
+
+    pd = g.pair_data
+    a, b = perm[pd.first], perm[pd.second]
+    swap = a > b
+    i, j = np.where(swap, b, a), np.where(swap, a, b)
+    order = np.lexsort((j, i))
+    sw = swap[order, None]
+    sgn = np.where(sw, -1.0, 1.0)
+    i, j = np.ascontiguousarray(i[order]), np.ascontiguousarray(j[order])
+    start, pair, sign = pair_csr(i, j, n)
+    new = PairData(
+        i, j, sgn * pd.disp[order],
+        np.where(sw, pd.gamma_ji[order], pd.gamma_ij[order]),
+        np.where(sw, pd.gamma_ij[order], pd.gamma_ji[order]),
+        sgn * pd.delta[order], pd.area[order], sgn * pd.surface_gradient[order],
+        start, pair, sign, n)
+    return Geometry(
+        boundary=particles(g.boundary), exposed_area=particles(g.exposed_area),
+        exposed_vector=particles(g.exposed_vector), volume=particles(g.volume),
+        neighbour_count=particles(g.neighbour_count),
+        free_surface_gradient=particles(g.free_surface_gradient), pair_data=new)
+
+
+def _raise_on_status(status, margin, labels, nb, centres, radii):
     bad = np.flatnonzero(status != STATUS_OK)
     if len(bad) == 0:
         return
     k = int(bad[0])
-    i = int(perm[k])
+    i = int(labels[k])
     if status[k] == STATUS_DUPLICATE:
         for s in range(nb.start[k], nb.start[k + 1]):
             j = nb.index[s]
             if np.array_equal(centres[j], centres[k]) and radii[j] == radii[k]:
-                a, b = sorted((i, int(perm[j])))
+                a, b = sorted((i, int(labels[j])))
                 raise ValueError(
                     f"centres/radii: balls {a} and {b} are identical (same centre and radius); "
                     "their interaction vector is undefined. Remove the duplicate.")

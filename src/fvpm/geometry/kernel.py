@@ -3,7 +3,7 @@
 import numpy as np
 from numba import njit, prange
 
-from fvpm.neighbours.periodic import min_image
+from fvpm.domain.periodic import min_image
 from fvpm.geometry.sphere import SORT_BINS, STATUS_OK, partition_sphere
 
 __all__ = ["all_spheres", "assemble"]
@@ -79,28 +79,47 @@ def all_spheres(centres, radii, box, start, index, kmax, poles, n_chunks):
 
 @njit(cache=True, parallel=True)
 def assemble(centres, radii, box, start, index, reverse, slot_gamma, slot_area, slot_grad,
-             self_area, perm):
-    """Pair vectors, B_i and V_i from the slot sums, in the caller's (unsorted) order.
+             self_area):
+    """Pair data, B_i, V_i and ∂A_free/∂x_i from the slot sums, in the order of the arrays.
 
     box: (3,) periods (0 = not periodic): x_l − x_k is the minimum-image displacement.
-    The arrays are in the spatially sorted order, perm[k] being the caller's index of sorted
-    particle k. For the entry s = (k→l), slot_gamma[s] = Γ_lk (on S_k inside B_l) and
+    For the entry s = (k→l), slot_gamma[s] = Γ_lk (on S_k inside B_l) and
     slot_gamma[reverse[s]] = Γ_kl. Then Δ_kl = Γ_kl − Γ_lk (eq 5), B_k = −Σ_l Δ_kl (eq 7), and
     the exact volume of eq 12 by the divergence theorem (NOTES §3 item 4):
         V_k = ⅓ [ r_k Σ_P A_P/(n_P+1) + Σ_l ( r_l G_kl + (x_l − x_k)·Γ_kl ) ].
-    Each particle sums its own entries, so there are no races and the sums are deterministic.
-    Pairs come out as (i, j), i < j in the caller's indices, sorted lexicographically.
-    grad: ∂A_free/∂x_i = Σ_j ½ (F_ij − F_ji) (eq 25–28): each shared free-surface arc enters
-    both spheres' sums with opposite signs, so Σ_i grad_i = 0 to round-off; grad_pair (P,3)
-    the pair terms ½ (F_ij − F_ji), +grad_pair to i, −grad_pair to j.
+    grad: ∂A_free/∂x_k = Σ_l ½ (F_kl − F_lk) (eq 25–28): each shared free-surface arc enters
+    both spheres' sums with opposite signs, so Σ_k grad_k = 0 to round-off.
+    Pairs (k, l), k < l, are numbered row by row (so they come out sorted); the neighbour CSR
+    (start, its entries) is also the per-particle CSR of the pairs. Each particle sums its own
+    entries: no races, deterministic sums.
+    Returns first, second, disp, gamma_ij, gamma_ji, delta, area, surface_gradient, pair, sign
+    (the fields of :class:`fvpm.geometry.pairs.PairData`), boundary, volume, grad.
     """
     n = radii.shape[0]
+    m = index.shape[0]
+    count = np.zeros(n + 1, np.int64)
+    for k in prange(n):
+        c = 0
+        for s in range(start[k], start[k + 1]):
+            if index[s] > k:
+                c += 1
+        count[k + 1] = c
+    for k in range(n):
+        count[k + 1] += count[k]
+    n_pairs = count[n]
+    first = np.empty(n_pairs, np.int64)
+    second = np.empty(n_pairs, np.int64)
+    disp = np.empty((n_pairs, 3))
+    gamma_ij = np.empty((n_pairs, 3))
+    gamma_ji = np.empty((n_pairs, 3))
+    delta = np.empty((n_pairs, 3))
+    area = np.empty(n_pairs)
+    surface_gradient = np.empty((n_pairs, 3))
+    pair = np.empty(m, np.int64)
+    sign = np.empty(m)
     boundary = np.zeros((n, 3))
     volume = np.zeros(n)
     grad = np.zeros((n, 3))
-    inv = np.empty(n, np.int64)
-    for k in range(n):
-        inv[perm[k]] = k
     for k in prange(n):
         bx = 0.0
         by = 0.0
@@ -109,68 +128,56 @@ def assemble(centres, radii, box, start, index, reverse, slot_gamma, slot_area, 
         g0 = 0.0
         g1 = 0.0
         g2 = 0.0
+        p = count[k]
         for s in range(start[k], start[k + 1]):
             j = index[s]
             t = reverse[s]
             # the shared arcs seen from both spheres, antisymmetrised: exact ± pair values
-            g0 += 0.5 * (slot_grad[s, 0] - slot_grad[t, 0])
-            g1 += 0.5 * (slot_grad[s, 1] - slot_grad[t, 1])
-            g2 += 0.5 * (slot_grad[s, 2] - slot_grad[t, 2])
+            h0 = 0.5 * (slot_grad[s, 0] - slot_grad[t, 0])
+            h1 = 0.5 * (slot_grad[s, 1] - slot_grad[t, 1])
+            h2 = 0.5 * (slot_grad[s, 2] - slot_grad[t, 2])
+            g0 += h0
+            g1 += h1
+            g2 += h2
             bx -= slot_gamma[t, 0] - slot_gamma[s, 0]
             by -= slot_gamma[t, 1] - slot_gamma[s, 1]
             bz -= slot_gamma[t, 2] - slot_gamma[s, 2]
+            d0 = min_image(centres[j, 0] - centres[k, 0], box[0])
+            d1 = min_image(centres[j, 1] - centres[k, 1], box[1])
+            d2 = min_image(centres[j, 2] - centres[k, 2], box[2])
             v += radii[j] * slot_area[t]
-            v += (min_image(centres[j, 0] - centres[k, 0], box[0]) * slot_gamma[t, 0]
-                  + min_image(centres[j, 1] - centres[k, 1], box[1]) * slot_gamma[t, 1]
-                  + min_image(centres[j, 2] - centres[k, 2], box[2]) * slot_gamma[t, 2])
-        i = perm[k]
-        boundary[i, 0] = bx
-        boundary[i, 1] = by
-        boundary[i, 2] = bz
-        volume[i] = v / 3.0
-        grad[i, 0] = g0
-        grad[i, 1] = g1
-        grad[i, 2] = g2
-    # pairs (i, j), i < j, in the caller's order: row i of the output holds the neighbours of
-    # the sorted particle inv[i] whose caller index exceeds i, sorted by that index
-    count = np.zeros(n + 1, np.int64)
-    for i in prange(n):
-        k = inv[i]
-        c = 0
-        for s in range(start[k], start[k + 1]):
-            if perm[index[s]] > i:
-                c += 1
-        count[i + 1] = c
-    for i in range(n):
-        count[i + 1] += count[i]
-    n_pairs = count[n]
-    pairs = np.empty((n_pairs, 2), np.int64)
-    gamma_ij = np.empty((n_pairs, 3))
-    grad_pair = np.empty((n_pairs, 3))
-    gamma_ji = np.empty((n_pairs, 3))
-    for i in prange(n):
-        k = inv[i]
-        p0 = count[i]
-        p = p0
-        for s in range(start[k], start[k + 1]):
-            j = perm[index[s]]
-            if j <= i:
-                continue
-            # insertion into the sorted row (rows are short)
-            q = p
-            while q > p0 and pairs[q - 1, 1] > j:
-                pairs[q, 0] = i
-                pairs[q, 1] = pairs[q - 1, 1]
+            v += d0 * slot_gamma[t, 0] + d1 * slot_gamma[t, 1] + d2 * slot_gamma[t, 2]
+            if j > k:
+                first[p] = k
+                second[p] = j
+                disp[p, 0] = d0
+                disp[p, 1] = d1
+                disp[p, 2] = d2
+                a2 = 0.0
                 for x in range(3):
-                    gamma_ji[q, x] = gamma_ji[q - 1, x]
-                    gamma_ij[q, x] = gamma_ij[q - 1, x]
-                    grad_pair[q, x] = grad_pair[q - 1, x]
-                q -= 1
-            pairs[q, 0] = i
-            pairs[q, 1] = j
-            for x in range(3):
-                gamma_ji[q, x] = slot_gamma[s, x]           # on S_i inside B_j
-                gamma_ij[q, x] = slot_gamma[reverse[s], x]  # on S_j inside B_i
-                grad_pair[q, x] = 0.5 * (slot_grad[s, x] - slot_grad[reverse[s], x])
-            p += 1
-    return pairs, gamma_ij, gamma_ji, boundary, volume, grad, grad_pair
+                    gamma_ij[p, x] = slot_gamma[t, x]     # on S_j inside B_k
+                    gamma_ji[p, x] = slot_gamma[s, x]     # on S_k inside B_j
+                    dx = slot_gamma[t, x] - slot_gamma[s, x]
+                    delta[p, x] = dx
+                    a2 += dx * dx
+                area[p] = np.sqrt(a2)
+                surface_gradient[p, 0] = h0
+                surface_gradient[p, 1] = h1
+                surface_gradient[p, 2] = h2
+                pair[s] = p
+                sign[s] = 1.0
+                p += 1
+        boundary[k, 0] = bx
+        boundary[k, 1] = by
+        boundary[k, 2] = bz
+        volume[k] = v / 3.0
+        grad[k, 0] = g0
+        grad[k, 1] = g1
+        grad[k, 2] = g2
+    for k in prange(n):
+        for s in range(start[k], start[k + 1]):
+            if index[s] < k:
+                pair[s] = pair[reverse[s]]
+                sign[s] = -1.0
+    return (first, second, disp, gamma_ij, gamma_ji, delta, area, surface_gradient, pair, sign,
+            boundary, volume, grad)

@@ -17,7 +17,7 @@ import numpy as np
 
 from fvpm.constants import EMPTY_SURFACE_TOL
 from fvpm.geometry.sphere import N_POLES_FIRST, _choose_pole, FULL, POLE_CANDIDATES, STATUS_OK, Workspace, partition_sphere
-from fvpm.neighbours.periodic import check_box
+from fvpm.domain import Domain
 from fvpm.validation import check_centres_radii
 
 __all__ = ["Arc", "ElementarySurface", "SpherePartition", "sphere_partition"]
@@ -99,7 +99,7 @@ def sphere_partition(i: int, centres, radii, box=None) -> SpherePartition:
     box: periods of a periodic box as in :func:`fvpm.geometry.compute_geometry`.
     """
     centres, radii = check_centres_radii(centres, radii)
-    box = check_box(box, radii)
+    box = Domain.from_box(box).check(radii).periods
     n = len(radii)
     if not 0 <= i < n:
         raise ValueError(f"i: particle index {i} outside 0..{n - 1}")

@@ -44,7 +44,7 @@ from fvpm.constants import (
     POLE_MARGIN_MIN,
     TANGENT_TOL,
 )
-from fvpm.neighbours.periodic import min_image
+from fvpm.domain.periodic import min_image
 from fvpm.geometry.arcs import arc_pole_area, arc_vector_area, pole_angle, pole_frame, weight
 
 __all__ = ["Workspace", "partition_sphere", "POLE_CANDIDATES", "NONE", "CIRCLE", "FULL",

@@ -2,19 +2,22 @@
 
 import numpy as np
 
+from fvpm.domain import Domain
+
 __all__ = ["brute_force_pairs"]
 
 
-def brute_force_pairs(centres: np.ndarray, radii: np.ndarray, box=None) -> np.ndarray:
+def brute_force_pairs(centres: np.ndarray, radii: np.ndarray, domain: Domain | None = None
+                      ) -> np.ndarray:
     """All unordered pairs (i < j) with |x_i − x_j| < r_i + r_j, sorted lexicographically.
 
-    centres: (N, 3) float64; radii: (N,) float64; box: (3,) periods, 0 = not periodic.
+    centres: (N, 3) float64; radii: (N,) float64; domain: None (open space) or a Domain.
     Returns (P, 2) int64. Uses the same squared comparison as the cell list, so that the two
     agree on ties; periodic distances are minimum-image ones.
     """
     diff = centres[:, None, :] - centres[None, :, :]
-    if box is not None:
-        box = np.asarray(box, dtype=np.float64)
+    if domain is not None:
+        box = domain.periods
         periodic = box > 0.0
         safe = np.where(periodic, box, 1.0)
         diff = np.where(periodic, diff - safe * np.floor(diff / safe + 0.5), diff)

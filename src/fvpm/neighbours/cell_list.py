@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from fvpm.neighbours.periodic import min_image, no_box
+from fvpm.domain import Domain, min_image
 
 __all__ = ["NeighbourList", "find_neighbours", "spatial_order"]
 
@@ -85,16 +85,21 @@ def _cell_ids(centres, origin, edges, dims, box):
     return ids
 
 
-def spatial_order(centres: np.ndarray, radii: np.ndarray, box=None) -> np.ndarray:
+def cell_ids(centres: np.ndarray, radii: np.ndarray, domain: Domain | None = None) -> np.ndarray:
+    """(N,) int64 cell of each ball on the neighbour-search grid (x fastest)."""
+    box = Domain.open().periods if domain is None else domain.periods
+    origin, edges, dims = _grid(centres, radii, box)
+    return _cell_ids(centres, origin, edges, dims, box)
+
+
+def spatial_order(centres: np.ndarray, radii: np.ndarray, domain: Domain | None = None
+                  ) -> np.ndarray:
     """(N,) int64 permutation that sorts the balls by cell (x fastest), stable in index.
 
     Sorting particles this way keeps neighbours close in memory, which is what makes the
     per-particle loops of the geometry kernel cache-friendly.
     """
-    box = no_box() if box is None else box
-    origin, edges, dims = _grid(centres, radii, box)
-    ids = _cell_ids(centres, origin, edges, dims, box)
-    return np.argsort(ids, kind="stable").astype(np.int64)
+    return np.argsort(cell_ids(centres, radii, domain), kind="stable").astype(np.int64)
 
 
 @njit(cache=True)
@@ -200,16 +205,17 @@ def _pairs_from_csr(start, index):
     return pairs
 
 
-def find_neighbours(centres: np.ndarray, radii: np.ndarray, box=None) -> NeighbourList:
+def find_neighbours(centres: np.ndarray, radii: np.ndarray, domain: Domain | None = None
+                    ) -> NeighbourList:
     """All overlapping pairs |x_i − x_j| < r_i + r_j of N balls, as a :class:`NeighbourList`.
 
     centres: (N, 3) float64 [m]; radii: (N,) float64 [m], assumed validated by the caller
-    (finite, positive). box: (3,) periods [m], 0 for a non-periodic axis (None: none periodic),
-    validated by :func:`fvpm.neighbours.periodic.check_box`; distances are minimum-image ones.
+    (finite, positive). domain: a checked :class:`fvpm.domain.Domain` (None: open space);
+    along its periodic axes distances are minimum-image ones.
     Works in the given order; sort with :func:`spatial_order` first for speed.
     """
     n = len(radii)
-    box = no_box() if box is None else box
+    box = Domain.open().periods if domain is None else domain.periods
     if n == 0:
         empty = np.empty(0, dtype=np.int64)
         return NeighbourList(np.zeros(1, np.int64), empty, empty, np.empty((0, 2), np.int64))

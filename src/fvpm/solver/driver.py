@@ -39,38 +39,46 @@ def diagnostics_row(state: State, ev: Evaluation, step: int, dt: float) -> dict:
 
 
 def snapshot_fields(state: State, ev: Evaluation) -> dict:
-    """Point data of a particle snapshot."""
-    return {"radius": state.radii, "velocity": state.velocity, "density": ev.density,
-            "pressure": ev.pressure, "volume": ev.geometry.volume,
+    """Point data of a particle snapshot (id: the particle's index in the initial state)."""
+    return {"id": state.particle_ids, "radius": state.radii, "velocity": state.velocity,
+            "density": ev.density, "pressure": ev.pressure, "volume": ev.geometry.volume,
             "free_surface_area": ev.geometry.exposed_area, "mass": state.mass}
 
 
 def simulate(model: Model, state: State, output: RunOutput | None = None,
              dt_fixed: float | None = None, on_step=None):
-    """Advance ``state`` to config.run.t_end. Returns (final state, final evaluation, rows).
+    """Advance ``state`` to config.run.t_end. Returns (final state, final evaluation, rows),
+    the final state in the particle order of ``state`` and its evaluation on the exact
+    geometry of its positions.
 
+    Each step evaluates the geometry once (``mid-step``) or at every stage; diagnostics rows
+    and snapshots, at their output times, evaluate the exact geometry of the state itself.
     dt_fixed: use this step instead of the adaptive one (convergence studies); it is still
     checked against the stability limit, with a warning if larger. on_step(state, ev, step):
-    optional callback after every step. Raises FloatingPointError if the state stops being
-    finite (the RunOutput context records the failure).
+    optional callback after every step, with the state (in the solver's spatial order) and
+    the evaluation of the step's last stage (geometry of the step's mid-step positions for
+    ``mid-step``). Raises FloatingPointError if the state stops being finite (the RunOutput
+    context records the failure).
     """
     run = model.config.run
+    state = model.prepare(state)
     ev = model.evaluate(state)
     rows = []
     step = 0
-    dt = model.time_step(state, ev) if dt_fixed is None else dt_fixed
+    limit = model.time_step(state, ev)
+    dt = limit if dt_fixed is None else dt_fixed
 
-    def record(force_snapshot=False):
-        row = diagnostics_row(state, ev, step, dt)
+    def record(obs, force_snapshot=False):
+        row = diagnostics_row(state, obs, step, dt)
         rows.append(row)
         if output is not None:
             output.diagnostics(row)
             if force_snapshot or _due(state.t, run.snapshot_interval, last_snap[0]):
-                output.snapshot(step, state.t, state.positions, snapshot_fields(state, ev))
+                output.snapshot(step, state.t, state.positions, snapshot_fields(state, obs))
                 last_snap[0] = state.t
 
     last_snap = [-math.inf]
-    record(force_snapshot=True)
+    record(ev, force_snapshot=True)
     next_out = run.output_interval
     progress = Progress(run.t_end, logger=log)
     eps = 1e-12 * run.t_end
@@ -78,29 +86,31 @@ def simulate(model: Model, state: State, output: RunOutput | None = None,
         if step >= run.max_steps:
             log.warning("stopped at run.max_steps = %d before t_end", run.max_steps)
             break
-        limit = model.time_step(state, ev)
         if dt_fixed is None:
             dt = limit
         elif dt_fixed > limit * (1.0 + 1e-9):
             log.warning("fixed dt %.3e exceeds the stability limit %.3e", dt_fixed, limit)
         dt = min(dt, run.t_end - state.t)
-        state = model.wrap(model.step(state, dt, first=ev))
+        state, ev = model.advance(state, dt)
+        state = model.wrap(state)
         step += 1
-        ev = model.evaluate(state)
         if not (np.all(np.isfinite(state.momentum)) and np.all(np.isfinite(state.mass))
                 and np.all(ev.density > 0.0)):
             raise FloatingPointError(f"state not finite or density not positive at step {step}, "
                                      f"t = {state.t:.6e} s")
+        limit = model.time_step(state, ev)
         done = state.t >= run.t_end - eps
         if state.t >= next_out - eps or done:
-            record(force_snapshot=done)
+            record(model.evaluate(state), force_snapshot=done)
             while next_out <= state.t + eps:
                 next_out += run.output_interval
         if on_step is not None:
             on_step(state, ev, step)
+        state = model.in_spatial_order(state)
         progress.update(state.t, step, dt)
     progress.finish()
-    return state, ev, rows
+    final = state.in_initial_order()
+    return final, model.evaluate(final), rows
 
 
 def _due(t, interval, last):

@@ -1,4 +1,4 @@
-"""Evaluation of the FVPM rates on a State and strong-stability-preserving Runge–Kutta steps.
+"""The semi-discrete FVPM of one configuration and its time step (SSP Runge–Kutta).
 
 Time integration: the explicit SSP Runge–Kutta schemes of Shu & Osher (J. Comput. Phys. 77
 (1988) 439–471), written as convex combinations of forward-Euler steps:
@@ -8,11 +8,29 @@ Time integration: the explicit SSP Runge–Kutta schemes of Shu & Osher (J. Comp
                       U = ⅓ U0 + ⅔ (U2 + dt L(U2))
 
 Why: each stage is a forward-Euler step of the (TVD-limited) spatial operator, so the
-stability of the limited second-order reconstruction carries over; the third-order scheme
-keeps the time error well below the spatial error at the acoustic CFL of weakly compressible
-flow. Positions, masses, momenta and the eq-4 volumes are advanced together; the geometry
-(Γ, Δ, B, V) is recomputed from the positions at every stage. Positions are not wrapped into
-a periodic box inside a step (the geometry uses minimum-image displacements), only after it.
+stability of the limited second-order reconstruction carries over. Positions, masses, momenta
+and the eq-4 volumes are advanced together.
+
+Where the geometry is evaluated (``numerics.geometry_update``):
+
+* ``mid-step`` (default): once per step, at the predicted mid-step positions
+  x* = x_n + ½Δt ẋ_n, and reused by every stage. In weakly compressible flow a particle moves
+  a fraction Ma ≈ 0.1 of the acoustic distance per step, so Γ, Δ and B change an order of
+  magnitude more slowly than the pressure and velocity the stages resolve. The frozen Γ, Δ, B
+  make the flux integral over the step a midpoint rule in time, second order. The density of
+  a stage at time t uses the geometric volume continued to t,
+  V_i(t) = V_i(x*) + (t − t*) V̇_i, with V̇_i of eq 4 at x* (exactly the time derivative of the
+  geometric V_i, NOTES §3 item 5), so the density follows the exact volume to O(Δt²) and does
+  not drift. Mass and momentum stay conserved to round-off: the fluxes are antisymmetric
+  whatever geometry they use. With particle shifting (numerics.ale > 0) the prediction uses
+  the fluid velocity only.
+* ``every-stage``: the geometry at every stage (three per SSP-RK3 step): third order in
+  time, three times the cost; kept as the reference.
+
+Positions are not wrapped into a periodic box inside a step (the geometry uses minimum-image
+displacements), only after it. The particles are kept in spatial order between steps
+(:meth:`Model.in_spatial_order`), so every kernel runs on neighbours that are close in memory
+and the geometry needs no permutation.
 """
 
 import logging
@@ -22,20 +40,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from fvpm.config import Config
-from fvpm.fluxes import pressure, sound_speed
-from fvpm.geometry import Geometry, compute_geometry
-from fvpm.solver.rhs import (
-    FLUX_AUSM,
-    FLUX_RUSANOV,
-    LIMITER_MINMOD,
-    LIMITER_NONE,
-    LIMITER_VAN_ALBADA,
-    gather,
-    gradients,
-    pair_fluxes,
-    pair_lists,
-)
+from fvpm.constants import RESORT_DISORDER
+from fvpm.domain import Domain
+from fvpm.geometry import Geometry, geometry_in_order
+from fvpm.neighbours import cell_ids
+from fvpm.solver.rhs import RhsParams, right_hand_side, volume_rate
 from fvpm.solver.state import Rates, State
+from fvpm.surface_tension import surface_tension_flux
+from fvpm.validation import check_centres_radii
 
 __all__ = ["Model", "Evaluation"]
 
@@ -44,121 +56,104 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class Evaluation:
-    """Everything known at one state: its geometry, primitives and rates."""
+    """One evaluation of L(U): the geometry it used, the volumes that defined the density,
+    primitives and rates.
+
+    geometry: exact geometry at the positions it was computed at (the state's own positions
+        for :meth:`Model.evaluate`; the mid-step positions inside a ``mid-step`` step).
+    volume:   (N,) [m³] V_i of the density (geometric, or its mid-step continuation).
+    density:  (N,) [kg/m³] m_i / V_i;  pressure: (N,) [Pa] gauge, eq 2;
+    sound_speed: (N,) [m/s];  rates: the time derivatives.
+    """
 
     geometry: Geometry
-    density: np.ndarray       # (N,) [kg/m³] m_i / V_i (geometric V_i)
-    pressure: np.ndarray      # (N,) [Pa] gauge, eq 2
-    sound_speed: np.ndarray   # (N,) [m/s]
+    volume: np.ndarray
+    density: np.ndarray
+    pressure: np.ndarray
+    sound_speed: np.ndarray
     rates: Rates
 
 
 class Model:
-    """The semi-discrete FVPM of one configuration: L(U) and the time step limit.
+    """The semi-discrete FVPM of one configuration: L(U), the time step and its limit.
 
-    box: (3,) periods of the domain (0 = not periodic). prescribed_velocity: optional function
-    (positions, t) → (N, 3) particle velocity replacing the fluid velocity (kinematic tests).
-    reference_spacing: d_ref [m] of eq 29's correction factor (the initial particle spacing);
-    required when fluid.surface_tension > 0 and numerics.surface_tension_correction is on.
+    domain: where the particles live (:class:`fvpm.domain.Domain`; None: open space).
+    prescribed_velocity: optional function (positions, t) → (N, 3) particle velocity
+    replacing the fluid velocity (kinematic tests). reference_spacing: d_ref [m] of eq 29's
+    correction factor (the initial particle spacing); required when
+    fluid.surface_tension > 0 and numerics.surface_tension_correction is on.
     """
 
-    def __init__(self, config: Config, box=None, prescribed_velocity=None,
+    def __init__(self, config: Config, domain: Domain | None = None, prescribed_velocity=None,
                  reference_spacing: float | None = None):
-        if (config.fluid.surface_tension > 0.0 and config.numerics.surface_tension_correction
+        gamma = config.fluid.surface_tension
+        if (gamma > 0.0 and config.numerics.surface_tension_correction
                 and not (reference_spacing and reference_spacing > 0.0)):
             raise ValueError("reference_spacing: the surface-tension correction of eq 29 needs "
                              "d_ref > 0 (the initial particle spacing)")
-        self.reference_spacing = reference_spacing
         self.config = config
-        self.box = np.zeros(3) if box is None else np.asarray(box, dtype=np.float64)
-        self.prescribed_velocity = prescribed_velocity
-        f, nm = config.fluid, config.numerics
-        self._flux = {"ausm+up": FLUX_AUSM, "rusanov": FLUX_RUSANOV}[nm.flux]
-        self._limiter = {"van-albada": LIMITER_VAN_ALBADA, "minmod": LIMITER_MINMOD,
-                         "none": LIMITER_NONE}[nm.limiter]
-        self._gravity = np.asarray(f.gravity, dtype=np.float64)
-        #: seconds spent, accumulated: sort, neighbours, geometry, assembly (compute_geometry),
+        self.domain = Domain.open() if domain is None else domain
+        self.params = RhsParams.from_config(config, prescribed_velocity)
+        self.reference_spacing = reference_spacing
+        self._d_ref = reference_spacing if config.numerics.surface_tension_correction else None
+        self._every_stage = config.numerics.geometry_update == "every-stage"
+        #: seconds spent, accumulated: sort, neighbours, geometry, assembly (the geometry),
         #: fluxes (gradients, pair fluxes, gather), surface_tension (eq 29 pair force, when
         #: γ > 0; the free-surface gradient itself is part of 'geometry'), integration
         self.timings: dict = {}
 
+    # -- particles and geometry -----------------------------------------------------------
+    def prepare(self, state: State) -> State:
+        """Check the particles once for a run (finite, r > 0, suited to the domain) and return
+        them in spatial order."""
+        check_centres_radii(state.positions, state.radii)
+        self.domain.check(state.radii)
+        return self.in_spatial_order(state, force=True)
+
+    def in_spatial_order(self, state: State, force: bool = False) -> State:
+        """The state with its particles sorted by neighbour-search cell, if more than
+        RESORT_DISORDER of them are out of cell order (or ``force``); else unchanged."""
+        clock = time.perf_counter()
+        cells = cell_ids(state.positions, state.radii, self.domain)
+        out = state
+        if force or np.count_nonzero(np.diff(cells) < 0) > RESORT_DISORDER * len(cells):
+            perm = np.argsort(cells, kind="stable")
+            out = state.permuted(perm)
+        self.timings["sort"] = self.timings.get("sort", 0.0) + time.perf_counter() - clock
+        return out
+
+    def _geometry(self, positions, state: State) -> Geometry:
+        return geometry_in_order(np.ascontiguousarray(positions), state.radii, self.domain,
+                                 self.timings, state.particle_ids)
+
     # -- the operator -----------------------------------------------------------------------
     def evaluate(self, state: State) -> Evaluation:
-        """Geometry, primitives and all rates at ``state`` (paper eq 3–7)."""
-        f, nm = self.config.fluid, self.config.numerics
-        g = compute_geometry(state.positions, state.radii, self.box, timings=self.timings)
+        """Geometry at the state's positions, primitives and all rates (paper eq 3–7)."""
+        g = self._geometry(state.positions, state)
+        return self._evaluation(state, g, g.volume, self._surface_flux(state, g))
+
+    def _evaluation(self, state, g, volume, surface_flux) -> Evaluation:
         clock = time.perf_counter()
-        n = len(state.radii)
-        rho = state.mass / g.volume
-        vel = state.velocity
-        p = tait_pressure_array(rho, f)
-        c = tait_sound_speed_array(rho, f)
-        pstart, pindex, psign = pair_lists(g.pairs, n)
-        if self.prescribed_velocity is not None:
-            xdot = np.ascontiguousarray(self.prescribed_velocity(state.positions, state.t))
-        else:
-            xdot = vel
-        need_grad = nm.order == 2 or f.viscosity > 0.0 or nm.ale > 0.0
-        if need_grad:
-            fields = np.column_stack([rho, vel, g.volume])
-            grad = gradients(fields, g.pairs, g.delta, state.positions, self.box, g.volume,
-                             pstart, pindex, psign)
-        else:
-            grad = np.zeros((n, 5, 3))
-        if nm.ale > 0.0 and self.prescribed_velocity is None:
-            xdot = vel + self._shift_velocity(g, grad[:, 4, :], c)
-        fm, fmom, q = pair_fluxes(
-            g.pairs, g.gamma_ij, g.gamma_ji, g.delta, state.positions, self.box, xdot, rho,
-            vel, grad, nm.order, self._limiter, self._flux, nm.mach_cutoff, f.viscosity,
-            f.density, f.sound_speed, f.tait_exponent)
-        st_time = 0.0
-        if f.surface_tension > 0.0 and len(g.pairs):
-            st_clock = time.perf_counter()
-            fmom += self._surface_tension_pair_flux(state, g)
-            st_time = time.perf_counter() - st_clock
-            self.timings["surface_tension"] = self.timings.get("surface_tension", 0.0) + st_time
-        dm, dmom, dv = gather(n, fm, fmom, q, pstart, pindex, psign, xdot, g.boundary,
-                              state.mass, self._gravity)
-        if self.prescribed_velocity is not None:
-            dm = np.zeros(n)
-            dmom = np.zeros((n, 3))
-        self.timings["fluxes"] = self.timings.get("fluxes", 0.0) + time.perf_counter() - clock \
-            - st_time
-        return Evaluation(g, rho, p, c, Rates(xdot, dm, dmom, dv))
+        r = right_hand_side(state, g, volume, self.params, surface_flux)
+        self.timings["fluxes"] = self.timings.get("fluxes", 0.0) + time.perf_counter() - clock
+        return Evaluation(g, volume, r.density, r.pressure, r.sound_speed, r.rates)
 
-    def _surface_tension_pair_flux(self, state: State, g: Geometry) -> np.ndarray:
-        """Eq 29 as a momentum flux from i to j: F_i = −γ c_ij ∂A_free/∂x_i|_(ij) and
-        F_j = −F_i, with c_ij = 1 − 1/η², η = (r_i + r_j)/d_ref (or 1 without correction).
-        Pairwise and antisymmetric, so momentum is conserved to round-off."""
-        c = np.ones(len(g.pairs))
-        if self.config.numerics.surface_tension_correction:
-            eta = (state.radii[g.pairs[:, 0]] + state.radii[g.pairs[:, 1]]) \
-                / self.reference_spacing
-            c = 1.0 - 1.0 / (eta * eta)
-        return self.config.fluid.surface_tension * c[:, None] * g.free_surface_gradient_pairs
-
-    def _shift_velocity(self, g: Geometry, grad_v: np.ndarray, c: np.ndarray) -> np.ndarray:
-        """ALE correction: particles drift up the gradient of their volume (towards sparser
-        regions), δẋ_i = ale · c_i · h_i · ∇V_i / V_i with h_i = V_i^(1/3), in the spirit of the
-        particle shifting of Lind et al. (J. Comput. Phys. 231 (2012) 1499). At the free surface
-        only its tangential part is kept (B_i-normal part removed), so the surface still moves
-        with the fluid and no mass crosses it. The scheme stays conservative whatever ẋ is
-        (eq 3–6): this only changes where the particles go."""
-        h = np.cbrt(g.volume)
-        shift = self.config.numerics.ale * (c * h / g.volume)[:, None] * grad_v
-        bn = np.linalg.norm(g.boundary, axis=1)
-        surf = bn > 0.0
-        nrm = np.zeros_like(g.boundary)
-        nrm[surf] = g.boundary[surf] / bn[surf, None]
-        shift -= np.einsum("ij,ij->i", shift, nrm)[:, None] * nrm
-        return shift
+    def _surface_flux(self, state: State, g: Geometry):
+        gamma = self.config.fluid.surface_tension
+        if gamma == 0.0 or len(g.pair_data.first) == 0:
+            return None
+        clock = time.perf_counter()
+        flux = surface_tension_flux(g.pair_data, state.radii, gamma, self._d_ref)
+        self.timings["surface_tension"] = (self.timings.get("surface_tension", 0.0)
+                                           + time.perf_counter() - clock)
+        return flux
 
     # -- time step ----------------------------------------------------------------------------
     def time_step(self, state: State, ev: Evaluation) -> float:
         """Stable Δt (NOTES §8): acoustic CFL·h/(c + |C|), viscous factor·h²ρ/μ, capillary
         factor·√(ρ h³/(2π γ)), with h_i = V_i^(1/3) the particle size."""
         f, nm = self.config.fluid, self.config.numerics
-        h = np.cbrt(ev.geometry.volume)
+        h = np.cbrt(ev.volume)
         speed = np.linalg.norm(ev.rates.velocity, axis=1)
         flow = np.linalg.norm(state.velocity, axis=1)
         dt = nm.cfl * np.min(h / (ev.sound_speed + np.maximum(speed, flow)))
@@ -170,14 +165,36 @@ class Model:
         return float(dt)
 
     # -- one step -------------------------------------------------------------------------------
-    def step(self, state: State, dt: float, first: Evaluation | None = None) -> State:
-        """One SSP Runge–Kutta step of size dt (see the module docstring)."""
-        ev0 = first if first is not None else self.evaluate(state)
-        u1 = self._axpy(state, dt, ev0.rates)
+    def advance(self, state: State, dt: float) -> tuple[State, Evaluation]:
+        """One SSP Runge–Kutta step of size dt (module docstring). Returns the new state and
+        the evaluation of the last stage (for the next time-step limit)."""
+        if self._every_stage:
+            stage = self.evaluate
+        else:
+            xdot = self._predictor_velocity(state)
+            g = self._geometry(state.positions + 0.5 * dt * xdot, state)
+            vdot = volume_rate(g.pair_data, xdot, g.boundary)
+            t_mid = state.t + 0.5 * dt
+            flux = self._surface_flux(state, g)
+
+            def stage(u):
+                return self._evaluation(u, g, g.volume + (u.t - t_mid) * vdot, flux)
+
+        ev = stage(state)
+        u1 = self._axpy(state, dt, ev.rates)
+        ev = stage(u1)
         if self.config.numerics.integrator == "ssp-rk2":
-            return self._axpy(u1, 0.5 * dt, self.evaluate(u1).rates, b=0.5, base=state)
-        u2 = self._axpy(u1, 0.25 * dt, self.evaluate(u1).rates, b=0.75, base=state)
-        return self._axpy(u2, 2.0 / 3.0 * dt, self.evaluate(u2).rates, b=1.0 / 3.0, base=state)
+            return self._axpy(u1, 0.5 * dt, ev.rates, b=0.5, base=state), ev
+        u2 = self._axpy(u1, 0.25 * dt, ev.rates, b=0.75, base=state)
+        ev = stage(u2)
+        return self._axpy(u2, 2.0 / 3.0 * dt, ev.rates, b=1.0 / 3.0, base=state), ev
+
+    def _predictor_velocity(self, state: State) -> np.ndarray:
+        """ẋ_n of the mid-step prediction: the prescribed or the fluid velocity."""
+        if self.params.prescribed_velocity is not None:
+            return np.ascontiguousarray(self.params.prescribed_velocity(state.positions,
+                                                                        state.t))
+        return state.velocity
 
     def _axpy(self, state, a, rates, b=1.0, base=None):
         clock = time.perf_counter()
@@ -188,20 +205,6 @@ class Model:
 
     def wrap(self, state: State) -> State:
         """Positions back into [0, L) along periodic axes (between steps only)."""
-        if not np.any(self.box > 0.0):
+        if not self.domain.is_periodic:
             return state
-        periodic = self.box > 0.0
-        safe = np.where(periodic, self.box, 1.0)
-        pos = np.where(periodic, state.positions - safe * np.floor(state.positions / safe),
-                       state.positions)
-        return state.with_(positions=np.ascontiguousarray(pos))
-
-
-def tait_pressure_array(rho: np.ndarray, f) -> np.ndarray:
-    """Gauge pressure (eq 2) of an array of densities."""
-    return pressure(rho, f.density, f.sound_speed, f.tait_exponent)
-
-
-def tait_sound_speed_array(rho: np.ndarray, f) -> np.ndarray:
-    """Sound speed c = √(dp/dρ) of an array of densities."""
-    return sound_speed(rho, f.density, f.sound_speed, f.tait_exponent)
+        return state.with_(positions=self.domain.wrap(state.positions))

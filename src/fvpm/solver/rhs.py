@@ -14,7 +14,14 @@ a surface particle acts through Σ_j Δ_ij = −B_i.
 
 Every pair is visited once (a parallel loop over pairs writes one flux per pair) and applied
 with opposite signs by a per-particle gather over that particle's pairs, so the sums have no
-races, are deterministic, and conserve mass and momentum to round-off.
+races, are deterministic, and conserve mass and momentum to round-off. All kernels read the
+pairs from one bundle built by the geometry (:class:`fvpm.geometry.PairData`): indices,
+displacements, Γ_ij, Γ_ji, Δ_ij, |Δ_ij| and the per-particle CSR; per-particle loops run over
+the owned particles only (``n_owned``), so a halo can be appended later.
+
+:func:`right_hand_side` composes one evaluation of L(U) from these kernels: it is the only
+place where the rates are assembled (the time integration lives in
+:mod:`fvpm.solver.integrator`, the surface-energy forces in :mod:`fvpm.surface_tension`).
 
 Second order: the renormalised FVPM gradient ∇φ_i = M_i⁻¹ ½ Σ_j (φ_j − φ_i) Δ_ij with
 M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i), which is exact for linear fields (the plain FVPM gradient
@@ -30,46 +37,132 @@ unstructured finite volumes, e.g. Blazek, Computational Fluid Dynamics, 3rd ed.,
 G_ij = Ḡ + ((C_j − C_i) − Ḡ d) ⊗ d/|d|², s = μ (G + Gᵀ − ⅔ tr G I).
 """
 
-import math
+from dataclasses import dataclass
+from typing import Callable, NamedTuple
 
 import numpy as np
 from numba import njit, prange
 
 from fvpm.constants import GRADIENT_DET_TOL, LIMITER_EPS
-from fvpm.fluxes import ausm_up_flux, rusanov_flux, tait_pressure, tait_sound_speed
-from fvpm.neighbours.periodic import min_image
+from fvpm.fluxes import (
+    ausm_up_flux,
+    pressure,
+    rusanov_flux,
+    sound_speed,
+    tait_pressure,
+    tait_sound_speed,
+)
+from fvpm.options import FLUXES, LIMITERS
+from fvpm.solver.state import Rates
 
-__all__ = ["pair_lists", "gradients", "pair_fluxes", "gather", "FLUX_AUSM", "FLUX_RUSANOV",
-           "LIMITER_VAN_ALBADA", "LIMITER_MINMOD", "LIMITER_NONE"]
+__all__ = ["Scheme", "RhsParams", "StageResult", "right_hand_side", "gradients",
+           "pair_fluxes", "gather", "volume_rate"]
 
-FLUX_AUSM = 0
-FLUX_RUSANOV = 1
-LIMITER_VAN_ALBADA = 0
-LIMITER_MINMOD = 1
-LIMITER_NONE = 2
+FLUX_RUSANOV = FLUXES["rusanov"]
+LIMITER_MINMOD = LIMITERS["minmod"]
+LIMITER_NONE = LIMITERS["none"]
 
 
-@njit(cache=True)
-def pair_lists(pairs, n):
-    """Per-particle CSR of the pairs: start (n+1,), pair index (2P,), sign (+1: particle first)."""
-    start = np.zeros(n + 1, np.int64)
-    for p in range(pairs.shape[0]):
-        start[pairs[p, 0] + 1] += 1
-        start[pairs[p, 1] + 1] += 1
-    for i in range(n):
-        start[i + 1] += start[i]
-    fill = start[:-1].copy()
-    index = np.empty(2 * pairs.shape[0], np.int64)
-    sign = np.empty(2 * pairs.shape[0], np.float64)
-    for p in range(pairs.shape[0]):
-        i, j = pairs[p, 0], pairs[p, 1]
-        index[fill[i]] = p
-        sign[fill[i]] = 1.0
-        fill[i] += 1
-        index[fill[j]] = p
-        sign[fill[j]] = -1.0
-        fill[j] += 1
-    return start, index, sign
+class Scheme(NamedTuple):
+    """The scalars of the interface flux, passed to the kernels as one tuple: order (1, 2),
+    limiter and flux codes (fvpm.options), AUSM+-up M_inf, viscosity μ [Pa s], Tait ρ0
+    [kg/m³], a [m/s] and exponent."""
+
+    order: int
+    limiter: int
+    flux: int
+    mach_cutoff: float
+    viscosity: float
+    density: float
+    sound_speed: float
+    tait_exponent: float
+
+
+@dataclass(frozen=True)
+class RhsParams:
+    """Everything L(U) needs besides the state and the geometry, fixed for a run.
+
+    scheme: the flux scalars; gravity (3,) [m/s²]; gradients: whether the reconstruction,
+    the viscous stress or the shifting needs particle gradients; ale: particle-shifting
+    strength (0: Lagrangian); prescribed_velocity: optional (positions, t) → (N, 3) particle
+    velocity replacing the fluid velocity, with the fluid frozen (kinematic tests).
+    """
+
+    scheme: Scheme
+    gravity: np.ndarray
+    gradients: bool
+    ale: float
+    prescribed_velocity: Callable | None = None
+
+    @classmethod
+    def from_config(cls, config, prescribed_velocity=None) -> "RhsParams":
+        f, nm = config.fluid, config.numerics
+        scheme = Scheme(nm.order, LIMITERS[nm.limiter], FLUXES[nm.flux], nm.mach_cutoff,
+                        f.viscosity, f.density, f.sound_speed, f.tait_exponent)
+        return cls(scheme, np.asarray(f.gravity, dtype=np.float64),
+                   nm.order == 2 or f.viscosity > 0.0 or nm.ale > 0.0, nm.ale,
+                   prescribed_velocity)
+
+
+class StageResult(NamedTuple):
+    """Primitives and rates of one evaluation: density (N,) [kg/m³] = m_i/V_i, gauge pressure
+    (N,) [Pa] (eq 2), sound speed (N,) [m/s], rates."""
+
+    density: np.ndarray
+    pressure: np.ndarray
+    sound_speed: np.ndarray
+    rates: Rates
+
+
+def right_hand_side(state, geometry, volume, params: RhsParams, surface_flux=None
+                    ) -> StageResult:
+    """L(U) of eq 3–7 at ``state`` on ``geometry`` (its pair data and B_i), with the particle
+    volumes ``volume`` (N,) [m³] that define the density ρ_i = m_i/V_i.
+
+    surface_flux: optional (P, 3) [N] momentum flux from i to j of the surface-energy forces
+    (:mod:`fvpm.surface_tension`), added to the pressure and viscous fluxes.
+    """
+    pd = geometry.pair_data
+    sc = params.scheme
+    rho = state.mass / volume
+    vel = state.velocity
+    p = pressure(rho, sc.density, sc.sound_speed, sc.tait_exponent)
+    c = sound_speed(rho, sc.density, sc.sound_speed, sc.tait_exponent)
+    n = len(rho)
+    prescribed = params.prescribed_velocity is not None
+    xdot = (np.ascontiguousarray(params.prescribed_velocity(state.positions, state.t))
+            if prescribed else vel)
+    if params.gradients:
+        grad = gradients(np.column_stack([rho, vel, volume]), pd, volume)
+    else:
+        grad = np.zeros((n, 5, 3))
+    if params.ale > 0.0 and not prescribed:
+        xdot = vel + shift_velocity(params.ale, volume, grad[:, 4, :], geometry.boundary, c)
+    fm, fmom, q = pair_fluxes(pd, xdot, rho, vel, grad, sc)
+    if surface_flux is not None:
+        fmom += surface_flux
+    dm, dmom, dv = gather(fm, fmom, q, pd, xdot, geometry.boundary, state.mass, params.gravity)
+    if prescribed:
+        dm = np.zeros(n)
+        dmom = np.zeros((n, 3))
+    return StageResult(rho, p, c, Rates(xdot, dm, dmom, dv))
+
+
+def shift_velocity(ale, volume, grad_v, boundary, c):
+    """ALE correction: particles drift up the gradient of their volume (towards sparser
+    regions), δẋ_i = ale · c_i · h_i · ∇V_i / V_i with h_i = V_i^(1/3), in the spirit of the
+    particle shifting of Lind et al. (J. Comput. Phys. 231 (2012) 1499). At the free surface
+    only its tangential part is kept (B_i-normal part removed), so the surface still moves
+    with the fluid and no mass crosses it. The scheme stays conservative whatever ẋ is
+    (eq 3–6): this only changes where the particles go."""
+    h = np.cbrt(volume)
+    shift = ale * (c * h / volume)[:, None] * grad_v
+    bn = np.linalg.norm(boundary, axis=1)
+    surf = bn > 0.0
+    nrm = np.zeros_like(boundary)
+    nrm[surf] = boundary[surf] / bn[surf, None]
+    shift -= np.einsum("ij,ij->i", shift, nrm)[:, None] * nrm
+    return shift
 
 
 @njit(cache=True)
@@ -83,7 +176,7 @@ def _first_cofactors(m):
 
 
 @njit(cache=True, parallel=True)
-def gradients(fields, pairs, delta, positions, box, volume, pstart, pindex, psign):
+def gradients(fields, pd, volume):
     """Renormalised FVPM gradients of the columns of ``fields`` (N, K): returns (N, K, 3).
 
     Falls back to the plain FVPM gradient (1/V_i)·b_i where M_i is near singular
@@ -91,26 +184,26 @@ def gradients(fields, pairs, delta, positions, box, volume, pstart, pindex, psig
     """
     n, nf = fields.shape
     out = np.zeros((n, nf, 3))
-    for i in prange(n):
+    for i in prange(pd.n_owned):
         m = np.zeros((3, 3))
         b = np.zeros((nf, 3))
-        for s in range(pstart[i], pstart[i + 1]):
-            p = pindex[s]
-            a, c = pairs[p, 0], pairs[p, 1]
+        for s in range(pd.start[i], pd.start[i + 1]):
+            p = pd.pair[s]
+            a, c = pd.first[p], pd.second[p]
             # the pair's contribution ½ Δ_ac ⊗ d_ac and ½ (φ_c − φ_a) Δ_ac is the same for a
             # and c (both factors change sign), so the sign of the entry is not needed
-            d0 = min_image(positions[c, 0] - positions[a, 0], box[0])
-            d1 = min_image(positions[c, 1] - positions[a, 1], box[1])
-            d2 = min_image(positions[c, 2] - positions[a, 2], box[2])
+            d0 = pd.disp[p, 0]
+            d1 = pd.disp[p, 1]
+            d2 = pd.disp[p, 2]
             for r in range(3):
-                dr = 0.5 * delta[p, r]
+                dr = 0.5 * pd.delta[p, r]
                 m[r, 0] += dr * d0
                 m[r, 1] += dr * d1
                 m[r, 2] += dr * d2
             for k in range(nf):
                 df = 0.5 * (fields[c, k] - fields[a, k])
                 for r in range(3):
-                    b[k, r] += df * delta[p, r]
+                    b[k, r] += df * pd.delta[p, r]
         det, c00, c01, c02 = _first_cofactors(m)
         v = volume[i]
         if abs(det) > GRADIENT_DET_TOL * v * v * v:
@@ -150,32 +243,34 @@ def _limit(a, b, kind):
 
 
 @njit(cache=True, parallel=True)
-def pair_fluxes(pairs, gamma_ij, gamma_ji, delta, positions, box, xdot, rho, vel, grad,
-                order, limiter, flux_kind, mach_cutoff, mu, rho0, a0, gam):
+def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
     """Per pair p = (i, j): total mass and momentum flux from i to j, and the volume flux.
 
-    grad: (N, 4, 3) gradients of (ρ, Cx, Cy, Cz) (used for order 2 and for viscosity).
+    grad: (N, ≥4, 3) gradients of (ρ, Cx, Cy, Cz) (used for order 2 and for viscosity);
+    scheme: a :class:`Scheme`.
     Returns fm (P,), fmom (P, 3) [already × |Δ|, viscous traction included] and q (P,):
     q = ẋ_j·Γ_ij − ẋ_i·Γ_ji, the contribution of the pair to dV_i/dt (−q to dV_j/dt).
     """
-    n_pairs = pairs.shape[0]
+    order, limiter, flux_kind, mach_cutoff, mu, rho0, a0, gam = scheme
+    gamma_ij, gamma_ji, delta = pd.gamma_ij, pd.gamma_ji, pd.delta
+    n_pairs = pd.first.shape[0]
     fm = np.zeros(n_pairs)
     fmom = np.zeros((n_pairs, 3))
     q = np.zeros(n_pairs)
     for p in prange(n_pairs):
-        i, j = pairs[p, 0], pairs[p, 1]
+        i, j = pd.first[p], pd.second[p]
         qq = 0.0
         for r in range(3):
             qq += xdot[j, r] * gamma_ij[p, r] - xdot[i, r] * gamma_ji[p, r]
         q[p] = qq
-        area = math.sqrt(delta[p, 0] ** 2 + delta[p, 1] ** 2 + delta[p, 2] ** 2)
+        area = pd.area[p]
         if area == 0.0:
             continue
         nx, ny, nz = delta[p, 0] / area, delta[p, 1] / area, delta[p, 2] / area
         w = qq / area
-        d0 = min_image(positions[j, 0] - positions[i, 0], box[0])
-        d1 = min_image(positions[j, 1] - positions[i, 1], box[1])
-        d2 = min_image(positions[j, 2] - positions[i, 2], box[2])
+        d0 = pd.disp[p, 0]
+        d1 = pd.disp[p, 1]
+        d2 = pd.disp[p, 2]
         # left/right states: ρ, C
         sl = np.empty(4)
         sr = np.empty(4)
@@ -231,20 +326,21 @@ def pair_fluxes(pairs, gamma_ij, gamma_ji, delta, positions, box, xdot, rho, vel
 
 
 @njit(cache=True, parallel=True)
-def gather(n, fm, fmom, q, pstart, pindex, psign, xdot, boundary, mass, gravity):
+def gather(fm, fmom, q, pd, xdot, boundary, mass, gravity):
     """Per-particle sums of the pair fluxes with their signs (no races), plus gravity and ẋ·B."""
+    n = mass.shape[0]
     dm = np.zeros(n)
     dmom = np.zeros((n, 3))
     dv = np.zeros(n)
-    for i in prange(n):
+    for i in prange(pd.n_owned):
         a = 0.0
         b0 = 0.0
         b1 = 0.0
         b2 = 0.0
         c = 0.0
-        for s in range(pstart[i], pstart[i + 1]):
-            p = pindex[s]
-            sg = psign[s]
+        for s in range(pd.start[i], pd.start[i + 1]):
+            p = pd.pair[s]
+            sg = pd.sign[s]
             a -= sg * fm[p]
             b0 -= sg * fmom[p, 0]
             b1 -= sg * fmom[p, 1]
@@ -257,3 +353,24 @@ def gather(n, fm, fmom, q, pstart, pindex, psign, xdot, boundary, mass, gravity)
         dv[i] = c + (xdot[i, 0] * boundary[i, 0] + xdot[i, 1] * boundary[i, 1]
                      + xdot[i, 2] * boundary[i, 2])
     return dm, dmom, dv
+
+
+@njit(cache=True, parallel=True)
+def volume_rate(pd, xdot, boundary):
+    """dV_i/dt of eq 4 with eq 6: Σ_j (ẋ_j·Γ_ij − ẋ_i·Γ_ji) + ẋ_i·B_i (N,) [m³/s]. Each pair
+    term is computed identically from both ends, so it enters them with exactly opposite
+    values."""
+    n = boundary.shape[0]
+    dv = np.zeros(n)
+    for i in prange(pd.n_owned):
+        c = 0.0
+        for s in range(pd.start[i], pd.start[i + 1]):
+            p = pd.pair[s]
+            a, b = pd.first[p], pd.second[p]
+            qq = 0.0
+            for r in range(3):
+                qq += xdot[b, r] * pd.gamma_ij[p, r] - xdot[a, r] * pd.gamma_ji[p, r]
+            c += pd.sign[s] * qq
+        dv[i] = c + (xdot[i, 0] * boundary[i, 0] + xdot[i, 1] * boundary[i, 1]
+                     + xdot[i, 2] * boundary[i, 2])
+    return dv

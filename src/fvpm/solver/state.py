@@ -18,6 +18,10 @@ class State:
     volume:    (N,) [m³] V_i integrated by eq 4 (a check: the scheme uses the geometric V_i of
                eq 12, which eq 4 reproduces to the time-integration error, NOTES §3 item 5).
     t: time [s].
+    ids:       (N,) int64 the index each particle had in the initial state. The solver keeps
+               the particles in spatial order (neighbours close in memory) and permutes them
+               when they have moved too far; ids map them back (:meth:`in_initial_order`).
+               None: the initial order.
     """
 
     positions: np.ndarray
@@ -26,30 +30,52 @@ class State:
     momentum: np.ndarray
     volume: np.ndarray
     t: float = 0.0
+    ids: np.ndarray | None = None
 
     @property
     def velocity(self) -> np.ndarray:
         """(N, 3) [m/s] fluid velocity C_i = (m C)_i / m_i."""
         return self.momentum / self.mass[:, None]
 
+    @property
+    def particle_ids(self) -> np.ndarray:
+        """(N,) int64 initial index of each particle (ids, or 0..N−1)."""
+        return np.arange(len(self.radii)) if self.ids is None else self.ids
+
     def with_(self, **changes) -> "State":
         return replace(self, **changes)
+
+    def permuted(self, perm: np.ndarray) -> "State":
+        """The same particles in the order perm (new k = old perm[k]); exact (copies only)."""
+        return State(np.ascontiguousarray(self.positions[perm]),
+                     np.ascontiguousarray(self.radii[perm]),
+                     np.ascontiguousarray(self.mass[perm]),
+                     np.ascontiguousarray(self.momentum[perm]),
+                     np.ascontiguousarray(self.volume[perm]), self.t,
+                     np.ascontiguousarray(self.particle_ids[perm]))
+
+    def in_initial_order(self) -> "State":
+        """The particles in the order of the initial state (ids = 0..N−1)."""
+        if self.ids is None:
+            return self
+        return self.permuted(np.argsort(self.ids, kind="stable")).with_(ids=None)
 
     def axpy(self, a: float, rates: "Rates", b: float = 1.0, base: "State" = None) -> "State":
         """b·base + (1−b)·self + a·rates, the building block of SSP Runge–Kutta stages.
 
-        With base = None this is self + a·rates (b is then ignored).
+        With base = None this is self + a·rates (b is then ignored). base must hold the same
+        particles in the same order.
         """
         if base is None:
             return State(self.positions + a * rates.velocity, self.radii,
                          self.mass + a * rates.mass, self.momentum + a * rates.momentum,
-                         self.volume + a * rates.volume, self.t + a)
+                         self.volume + a * rates.volume, self.t + a, self.ids)
         c = 1.0 - b
         return State(b * base.positions + c * self.positions + a * rates.velocity, self.radii,
                      b * base.mass + c * self.mass + a * rates.mass,
                      b * base.momentum + c * self.momentum + a * rates.momentum,
                      b * base.volume + c * self.volume + a * rates.volume,
-                     b * base.t + c * self.t + a)
+                     b * base.t + c * self.t + a, self.ids)
 
 
 @dataclass(frozen=True)

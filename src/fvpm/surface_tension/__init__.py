@@ -1,5 +1,7 @@
 """Surface tension from the exact free-surface area (paper §IV, eq 22–29, NOTES §6)."""
 
 from fvpm.surface_tension.area import free_surface_area, free_surface_area_gradient
+from fvpm.surface_tension.forces import correction_factor, surface_tension_flux
 
-__all__ = ["free_surface_area", "free_surface_area_gradient"]
+__all__ = ["free_surface_area", "free_surface_area_gradient", "correction_factor",
+           "surface_tension_flux"]

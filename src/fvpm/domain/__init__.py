@@ -1,0 +1,6 @@
+"""The domain the particles live in: open space or a periodic box (walls to come)."""
+
+from fvpm.domain.domain import Domain
+from fvpm.domain.periodic import min_image
+
+__all__ = ["Domain", "min_image"]

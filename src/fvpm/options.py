@@ -1,0 +1,23 @@
+"""The names of the scheme options, spelled once.
+
+The configuration (:mod:`fvpm.config`) validates user input against these tables, and the
+compiled kernels receive the integer codes, so a name is never repeated as a string literal
+elsewhere.
+"""
+
+__all__ = ["FLUXES", "LIMITERS", "INTEGRATORS", "GEOMETRY_UPDATES"]
+
+#: Interface flux (numerics.flux) → kernel code: AUSM+-up (Liou 2006) or Rusanov.
+FLUXES = {"ausm+up": 0, "rusanov": 1}
+
+#: Slope limiter of the second-order reconstruction (numerics.limiter) → kernel code.
+LIMITERS = {"van-albada": 0, "minmod": 1, "none": 2}
+
+#: Explicit SSP Runge–Kutta scheme (numerics.integrator).
+INTEGRATORS = ("ssp-rk3", "ssp-rk2")
+
+#: When the exact geometry is recomputed within a time step (numerics.geometry_update):
+#: once per step at the predicted mid-step positions, reused by every stage (default), or
+#: at every Runge–Kutta stage (the exact-in-time reference, three times the cost).
+GEOMETRY_UPDATES = ("mid-step", "every-stage")
+

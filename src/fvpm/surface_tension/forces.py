@@ -1,0 +1,31 @@
+"""Surface-energy forces as pair fluxes of momentum (paper eq 29).
+
+The force on particle i from the free-surface arcs it shares with j is
+F_i = −γ c_ij ∂A_free/∂x_i|_(ij) and F_j = −F_i (the pair terms of the exact gradient,
+:class:`fvpm.geometry.PairData` ``surface_gradient``), so momentum is conserved to round-off.
+c_ij is eq 29's correction factor 1 − 1/η², η = (r_i + r_j)/d_ref, "compensating for the
+artificially larger surface area due to the use of spherical particles to represent a flat
+surface"; d_ref is a reference spacing the paper does not define (here: the initial particle
+spacing, an explicit input), or c_ij = 1 without the correction.
+"""
+
+import numpy as np
+
+__all__ = ["correction_factor", "surface_tension_flux"]
+
+
+def correction_factor(first, second, radii, reference_spacing: float) -> np.ndarray:
+    """(P,) eq 29's 1 − 1/η² with η = (r_i + r_j)/d_ref for the pairs (first, second)."""
+    eta = (radii[first] + radii[second]) / reference_spacing
+    return 1.0 - 1.0 / (eta * eta)
+
+
+def surface_tension_flux(pair_data, radii, gamma: float, reference_spacing: float | None
+                         ) -> np.ndarray:
+    """(P, 3) [N] momentum flux from i to j of eq 29 (the solver subtracts it from i and adds
+    it to j): γ c_ij ∂A_free/∂x_i|_(ij). reference_spacing None: no correction (c_ij = 1)."""
+    if reference_spacing is None:
+        c = np.ones(len(pair_data.first))
+    else:
+        c = correction_factor(pair_data.first, pair_data.second, radii, reference_spacing)
+    return gamma * c[:, None] * pair_data.surface_gradient
