@@ -102,11 +102,11 @@ def test_cli_run_writes_outputs(tmp_path, capsys):
     (["numerics.flux='roe'"], r"numerics\.flux.*one of"),
     (["fluid.viscosty=1"], r"unknown key 'fluid\.viscosty'"),
     (["nokey"], r"expected key=value"),
-    (["case.spacing=0"], r"case\.spacing = 0\.0: must be > 0"),
+    (["case.ball_radius=0"], r"case\.ball_radius = 0\.0: must be > 0"),
 ])
 def test_bad_inputs_name_the_key(overrides, match):
     with pytest.raises(ConfigError, match=match):
-        load_case_config("free-drop", overrides)
+        load_case_config("rotating-ball", overrides)
 
 
 def test_bad_toml_file_names_the_file(tmp_path):

@@ -1,4 +1,5 @@
-"""Command line: ``fvpm run``, ``fvpm geometry``, ``fvpm partition`` (the only module that prints)."""
+"""Command line: ``fvpm run``, ``cases``, ``show``, ``report``, ``geometry``, ``partition`` (the
+only module that prints)."""
 
 import argparse
 import logging
@@ -26,11 +27,13 @@ def _parser():
     p.add_argument("-v", "--verbose", action="store_true", help="log progress")
     sub = p.add_subparsers(dest="command")
     r = sub.add_parser("run", help="run a bundled case or a TOML case file")
-    r.add_argument("case", help="bundled case name (rotating-ball, taylor-green, free-drop) "
-                                "or a TOML file with [case] name = ...")
+    r.add_argument("case", help="bundled case name (see `fvpm cases`), a scene file "
+                                "(TOML with [[body]] tables) or a TOML file with "
+                                "[case] name = ...")
     r.add_argument("--out", default=None, help="output folder (default runs/CASE)")
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override one input, e.g. --set numerics.order=1 (repeatable)")
+    _scene_commands(sub)
     g = sub.add_parser("geometry", help="exact geometry of a cubic lattice: statistics and checks")
     _lattice_args(g)
     q = sub.add_parser("partition", help="elementary surfaces of one sphere, as a table and PNG")
@@ -40,6 +43,51 @@ def _parser():
                    help="index of the sphere (default: the one nearest the lattice centre)")
     q.add_argument("--png", default="partition.png", help="picture to write (default partition.png)")
     return p
+
+
+def _scene_commands(sub):
+    """The subcommands of case files and run folders: cases, show, report."""
+    sub.add_parser("cases", help="list the bundled cases, one line each")
+    s = sub.add_parser("show", help="print a case's resolved configuration as TOML that "
+                                    "`fvpm run` accepts (or the case-file reference)")
+    s.add_argument("case", nargs="?", help="bundled case name or TOML file")
+    s.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one input before printing (repeatable)")
+    s.add_argument("--reference", action="store_true",
+                   help="print the case-file reference (every key: meaning, unit, default, "
+                        "allowed range) as Markdown")
+    r = sub.add_parser("report", help="plots and a Markdown page of a run folder "
+                                      "(DIR/report/report.md)")
+    r.add_argument("dir", help="output folder of a run (holds summary.json, diagnostics.csv)")
+
+
+def _cases(args) -> int:
+    from fvpm.cases import case_descriptions
+
+    table = case_descriptions()
+    width = max(len(k) for k in table)
+    for name, text in table.items():
+        print(f"{name:<{width}}  {text}")
+    return 0
+
+
+def _show(args) -> int:
+    if args.reference:
+        from fvpm.case_reference import reference_markdown
+        print(reference_markdown(), end="")
+        return 0
+    if not args.case:
+        raise ValueError("fvpm show: give a case (see `fvpm cases`) or --reference")
+    from fvpm.cases import load_case_config
+    from fvpm.config import config_to_toml
+    print(config_to_toml(load_case_config(args.case, args.overrides)), end="")
+    return 0
+
+
+def _report(args) -> int:
+    from fvpm.output.report import write_report
+    print(f"wrote {write_report(args.dir)}")
+    return 0
 
 
 def _geometry(args) -> int:
@@ -140,7 +188,8 @@ def main(argv=None) -> int:
     if args.command is None:
         args = _parser().parse_args(["geometry"])
     try:
-        return {"geometry": _geometry, "partition": _partition, "run": _run}[command](args)
+        return {"geometry": _geometry, "partition": _partition, "run": _run, "cases": _cases,
+                "show": _show, "report": _report}[command](args)
     except ValueError as exc:
         print(f"fvpm: error: {exc}", file=sys.stderr)
         return 2

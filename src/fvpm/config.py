@@ -7,21 +7,30 @@ A configuration has four tables:
     [numerics]  scheme choices and safety factors
     [run]       end time and output intervals
 
+and, for a scene (a problem set up in TOML, fvpm.scene), the scene tables [domain],
+[initial] and [[body]], validated there and carried as ``Config.scene``.
+
 A bundled case supplies its defaults (``fvpm.cases``); a TOML file or ``--set key=value``
 overrides them. Every value is checked once here, with a message naming the source (file or
 ``--set``), the key and the allowed range; physics code receives the frozen object and never
-looks anything up globally. ``Config.as_dict()`` is what every output file records.
+looks anything up globally. ``Config.as_dict()`` is what every output file records, and
+``config_to_toml`` writes it as a file that reads back to the same configuration. The Rule
+table below also carries each key's unit and meaning: the reference page
+(docs/case-file-reference.md) is generated from it.
 """
 
 import copy
+import json
 import math
+import re
 import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from types import MappingProxyType
+from typing import Callable, NamedTuple
 
-__all__ = ["Config", "FluidConfig", "NumericsConfig", "RunConfig", "ConfigError",
-           "build_config", "parse_override"]
+__all__ = ["Config", "FluidConfig", "NumericsConfig", "RunConfig", "ConfigError", "Rule",
+           "build_config", "parse_override", "config_to_toml", "to_toml"]
 
 
 class ConfigError(ValueError):
@@ -83,15 +92,21 @@ class Config:
     numerics: NumericsConfig = NumericsConfig()
     run: RunConfig = RunConfig()
     source: str = "defaults"
+    #: the scene tables ([domain], [initial], [[body]]) of a scene file (fvpm.scene.Scene),
+    #: None for a case set up in Python
+    scene: object = None
 
     def as_dict(self) -> dict:
         """Plain nested dict (JSON/TOML-serialisable) of every resolved input."""
-        return {
+        out = {
             "case": {"name": self.case, **{k: _plain(v) for k, v in self.case_params.items()}},
             "fluid": {k: _plain(v) for k, v in asdict(self.fluid).items()},
             "numerics": asdict(self.numerics),
             "run": asdict(self.run),
         }
+        if self.scene is not None:
+            out.update(self.scene.as_dict())
+        return out
 
     def param(self, key: str):
         """A case parameter (validated by the case's defaults)."""
@@ -102,36 +117,71 @@ def _plain(v):
     return list(v) if isinstance(v, tuple) else v
 
 
-# allowed values: (type, check, description)
+class Rule(NamedTuple):
+    """How one key is checked and documented. The validation reads kind, check and allowed;
+    the reference page (fvpm.reference, docs/case-file-reference.md) is generated from the
+    same entries, so the documented range is the enforced one."""
+
+    kind: object          # float, int, str, bool, "vec3" or "intlist"
+    check: Callable       # value -> bool, after coercion to kind
+    allowed: str          # the allowed range, as the error message and the reference say it
+    unit: str = "-"       # SI unit, "-" if dimensionless
+    doc: str = ""         # meaning, one sentence
+
+
 _POSITIVE = (lambda v: v > 0.0, "> 0")
 _NONNEG = (lambda v: v >= 0.0, ">= 0")
 _RULES = {
     "fluid": {
-        "density": (float, *_POSITIVE),
-        "sound_speed": (float, *_POSITIVE),
-        "tait_exponent": (float, lambda v: v >= 1.0, ">= 1"),
-        "viscosity": (float, *_NONNEG),
-        "gravity": ("vec3", lambda v: True, "three numbers"),
-        "surface_tension": (float, *_NONNEG),
+        "density": Rule(float, *_POSITIVE, "kg/m³",
+                        "reference density ρ0 of the Tait equation of state (eq 2); the fluid "
+                        "starts at it unless the initial pressure is hydrostatic"),
+        "sound_speed": Rule(float, *_POSITIVE, "m/s",
+                            "numerical speed of sound a at ρ0 (eq 2); about ten times the "
+                            "largest flow speed keeps density variations near 1 %"),
+        "tait_exponent": Rule(float, lambda v: v >= 1.0, ">= 1", "-",
+                              "exponent of the Tait equation of state (7 for water)"),
+        "viscosity": Rule(float, *_NONNEG, "Pa s", "dynamic viscosity μ"),
+        "gravity": Rule("vec3", lambda v: True, "three numbers", "m/s²",
+                        "gravitational acceleration g, a vector"),
+        "surface_tension": Rule(float, *_NONNEG, "N/m",
+                                "surface tension γ of the free surface (0: none)"),
     },
     "numerics": {
-        "flux": (str, lambda v: v in ("ausm+up", "rusanov"), "one of 'ausm+up', 'rusanov'"),
-        "order": (int, lambda v: v in (1, 2), "1 or 2"),
-        "limiter": (str, lambda v: v in ("van-albada", "minmod", "none"),
-                    "one of 'van-albada', 'minmod', 'none'"),
-        "integrator": (str, lambda v: v in ("ssp-rk3", "ssp-rk2"), "one of 'ssp-rk3', 'ssp-rk2'"),
-        "cfl": (float, lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
-        "viscous_factor": (float, lambda v: 0.0 < v <= 0.5, "in (0, 0.5]"),
-        "capillary_factor": (float, lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
-        "ale": (float, lambda v: 0.0 <= v <= 1.0, "in [0, 1]"),
-        "mach_cutoff": (float, lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
-        "surface_tension_correction": (bool, lambda v: True, "true or false"),
+        "flux": Rule(str, lambda v: v in ("ausm+up", "rusanov"), "one of 'ausm+up', 'rusanov'",
+                     "-", "interface flux: AUSM+-up (Liou 2006) or Rusanov"),
+        "order": Rule(int, lambda v: v in (1, 2), "1 or 2", "-",
+                      "1: piecewise-constant interface states; 2: limited linear reconstruction"),
+        "limiter": Rule(str, lambda v: v in ("van-albada", "minmod", "none"),
+                        "one of 'van-albada', 'minmod', 'none'", "-",
+                        "slope limiter of the second-order reconstruction"),
+        "integrator": Rule(str, lambda v: v in ("ssp-rk3", "ssp-rk2"),
+                           "one of 'ssp-rk3', 'ssp-rk2'", "-",
+                           "explicit strong-stability-preserving Runge–Kutta scheme"),
+        "cfl": Rule(float, lambda v: 0.0 < v <= 1.0, "in (0, 1]", "-",
+                    "acoustic Courant number of the adaptive time step"),
+        "viscous_factor": Rule(float, lambda v: 0.0 < v <= 0.5, "in (0, 0.5]", "-",
+                               "safety factor of the viscous time-step limit"),
+        "capillary_factor": Rule(float, lambda v: 0.0 < v <= 1.0, "in (0, 1]", "-",
+                                 "safety factor of the capillary time-step limit"),
+        "ale": Rule(float, lambda v: 0.0 <= v <= 1.0, "in [0, 1]", "-",
+                    "strength of the particle-shifting velocity added to the fluid velocity "
+                    "(0: Lagrangian particles)"),
+        "mach_cutoff": Rule(float, lambda v: 0.0 < v <= 1.0, "in (0, 1]", "-",
+                            "cut-off Mach number M_inf of AUSM+-up"),
+        "surface_tension_correction": Rule(
+            bool, lambda v: True, "true or false", "-",
+            "apply eq 29's factor (1 − 1/η²), η = (r_i + r_j)/d_ref, d_ref = the initial "
+            "particle spacing"),
     },
     "run": {
-        "t_end": (float, *_POSITIVE),
-        "output_interval": (float, *_POSITIVE),
-        "snapshot_interval": (float, *_NONNEG),
-        "max_steps": (int, lambda v: v >= 1, ">= 1"),
+        "t_end": Rule(float, *_POSITIVE, "s", "simulated end time"),
+        "output_interval": Rule(float, *_POSITIVE, "s",
+                                "simulated time between rows of diagnostics.csv"),
+        "snapshot_interval": Rule(float, *_NONNEG, "s",
+                                  "simulated time between particle snapshots (0: first and "
+                                  "last only)"),
+        "max_steps": Rule(int, lambda v: v >= 1, ">= 1", "-", "hard stop after this many steps"),
     },
 }
 
@@ -204,11 +254,14 @@ def parse_override(text: str) -> dict:
 
 
 def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | None = None,
-                 file: str | Path | None = None, overrides: list[str] = ()) -> Config:
+                 file: str | Path | None = None, overrides: list[str] = (),
+                 tables: dict | None = None) -> Config:
     """Resolve defaults ← case ``base`` settings ← TOML ``file`` ← ``overrides``; validate.
 
-    case_defaults: the case's own parameters and defaults; case_rules: their (type, check,
-    description) as in _RULES; base: the case's settings of the other tables (fluid, …).
+    case_defaults: the case's own parameters and defaults; case_rules: their Rule (as in
+    _RULES); base: the case's settings of the other tables (fluid, …); tables: the content
+    of ``file`` when the caller has read it already (a scene file, whose scene tables it has
+    taken out), so the file is not read twice.
     """
     tree = {
         "case": {"name": case, **copy.deepcopy(case_defaults)},
@@ -219,7 +272,11 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
     sources: dict = {}
     if base:
         _merge(tree, base, f"case {case!r}", sources)
-    if file is not None:
+    if file is not None and tables is not None:
+        data = copy.deepcopy(tables)
+        data.get("case", {}).pop("name", None)
+        _merge(tree, data, str(file), sources)
+    elif file is not None:
         path = Path(file)
         try:
             with path.open("rb") as fh:
@@ -235,11 +292,11 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
 
     def check(table, rules):
         out = {}
-        for key, (kind, ok, allowed) in rules.items():
+        for key, rule in rules.items():
             src = sources.get(f"{table}.{key}", "defaults")
-            value = _coerce(src, f"{table}.{key}", tree[table][key], kind)
-            if not ok(value):
-                raise ConfigError(f"{src}: {table}.{key} = {value!r}: must be {allowed}")
+            value = _coerce(src, f"{table}.{key}", tree[table][key], rule.kind)
+            if not rule.check(value):
+                raise ConfigError(f"{src}: {table}.{key} = {value!r}: must be {rule.allowed}")
             out[key] = value
         return out
 
@@ -252,3 +309,70 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
         run=RunConfig(**check("run", _RULES["run"])),
         source=str(file) if file is not None else "defaults",
     )
+
+
+# --------------------------------------------------------------------------- TOML writer
+
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def config_to_toml(config: Config) -> str:
+    """The resolved configuration as TOML text that `fvpm run` reads back to the same
+    configuration (``fvpm show``; the inputs of a run as a user would write them)."""
+    return (f"# fvpm configuration of {config.case!r} (resolved: every key, defaults included)\n"
+            + to_toml(config.as_dict()))
+
+
+def to_toml(tree: dict) -> str:
+    """TOML text of a nested dict of str, bool, int, float and lists of them; dicts become
+    tables and lists of dicts arrays of tables. tomllib.loads gives the dict back (floats are
+    written with repr, so they round-trip exactly). Written here because the standard
+    library reads TOML but does not write it."""
+    return "\n".join(_toml_lines(tree, "")).lstrip("\n") + "\n"
+
+
+def _toml_lines(tree: dict, prefix: str) -> list:
+    lines, tables, arrays = [], [], []
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            tables.append((key, value))
+        elif isinstance(value, (list, tuple)) and value and all(isinstance(v, dict) for v in value):
+            arrays.append((key, value))
+        else:
+            lines.append(f"{_toml_key(key)} = {_toml_value(value, prefix + str(key))}")
+    for key, value in tables:
+        name = prefix + _toml_key(key)
+        lines += ["", f"[{name}]"] + _toml_lines(value, name + ".")
+    for key, items in arrays:
+        name = prefix + _toml_key(key)
+        for item in items:
+            lines += ["", f"[[{name}]]"] + _toml_lines(item, name + ".")
+    return lines
+
+
+def _toml_key(key) -> str:
+    key = str(key)
+    return key if _BARE_KEY.match(key) else _toml_string(key)
+
+
+def _toml_string(text: str) -> str:
+    # JSON's escapes are TOML basic-string escapes; TOML also wants DEL escaped
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
+
+
+def _toml_value(value, where: str) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return _toml_string(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v, f"{where}[{i}]") for i, v in enumerate(value)) + "]"
+    raise TypeError(f"{where}: cannot write {type(value).__name__} to TOML")

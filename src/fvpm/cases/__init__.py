@@ -1,52 +1,99 @@
-"""Bundled cases. A case is a module with PARAMS (its own parameters: default, type, check,
-allowed), BASE (its settings of [fluid], [numerics], [run]) and run(config, out_dir) → summary
-dict; the CLI and the tests call the same function (PyClaw style)."""
+"""Bundled cases. A Python case is a module with NAME, DESCRIPTION, PARAMS (its own
+parameters: default, type, check, allowed, unit, meaning), BASE (its settings of [fluid],
+[numerics], [run]) and run(config, out_dir) → summary dict; the CLI and the tests call the
+same function (PyClaw style). A bundled scene is a TOML file in ``scenes/`` (fvpm.scene), run
+by the generic case ``fvpm.cases.scene``."""
 
+import tomllib
+from importlib import resources
 from pathlib import Path
 
 from fvpm.cases import (
     cube_drop,
-    free_drop,
     oscillating_drop,
     rotating_ball,
+    scene,
     static_drop,
     taylor_green,
 )
-from fvpm.config import Config, ConfigError, build_config
+from fvpm.config import Config, ConfigError, Rule, build_config
+from fvpm.scene import WALLS_NOT_SUPPORTED, scene_config
 
-__all__ = ["CASES", "load_case_config", "run_case"]
+__all__ = ["CASES", "SCENES", "case_descriptions", "load_case_config", "run_case",
+           "read_toml"]
 
-CASES = {m.NAME: m for m in (rotating_ball, taylor_green, free_drop, static_drop,
+CASES = {m.NAME: m for m in (rotating_ball, taylor_green, static_drop,
                                 oscillating_drop, cube_drop, cube_drop.coarse)}
 
 
+def _bundled_scenes() -> dict:
+    folder = resources.files("fvpm.cases") / "scenes"
+    return {Path(f.name).stem: Path(str(f)) for f in folder.iterdir()
+            if f.name.endswith(".toml")}
+
+
+#: bundled scene name → its TOML file (the file's stem; its [case] name is the same)
+SCENES = _bundled_scenes()
+
+
+def read_toml(path) -> dict:
+    """The content of a TOML file; ConfigError naming the file if it cannot be read."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+
+
+def case_descriptions() -> dict:
+    """Every bundled case (Python cases and scenes) → its one-line description."""
+    out = {name: mod.DESCRIPTION for name, mod in CASES.items()}
+    for name, path in SCENES.items():
+        out[name] = read_toml(path).get("case", {}).get("description", "")
+    return dict(sorted(out.items()))
+
+
 def load_case_config(case_or_file: str, overrides=()) -> Config:
-    """Config of a bundled case name, or of a TOML file whose [case] table names one."""
+    """Config of a bundled case name, or of a TOML file: a scene (it has [[body]] tables), or
+    settings over the bundled case its [case] table names."""
     path = Path(case_or_file)
     if case_or_file in CASES:
-        name, file = case_or_file, None
+        name, file, data = case_or_file, None, None
+    elif case_or_file in SCENES:
+        return scene_config(case_or_file, [(str(SCENES[case_or_file]),
+                                            read_toml(SCENES[case_or_file]))], overrides)
     elif path.suffix == ".toml" or path.exists():
-        import tomllib
-        try:
-            with path.open("rb") as fh:
-                name = tomllib.load(fh).get("case", {}).get("name")
-        except OSError as exc:
-            raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+        data = read_toml(path)
+        if "wall" in data:
+            raise ConfigError(f"{path}: [[wall]]: {WALLS_NOT_SUPPORTED}")
+        name = data.get("case", {}).get("name")
+        if "body" in data:
+            return scene_config(path.stem if name is None else name, [(str(path), data)],
+                                overrides)
+        if name in SCENES:
+            return scene_config(name, [(str(SCENES[name]), read_toml(SCENES[name])),
+                                       (str(path), data)], overrides)
         if name not in CASES:
-            raise ConfigError(f"{path}: case.name = {name!r}: must be one of {sorted(CASES)}")
+            raise ConfigError(f"{path}: case.name = {name!r}: must be one of "
+                              f"{sorted([*CASES, *SCENES])} (or the file must be a scene, "
+                              "with [[body]] tables)")
         file = path
     else:
-        raise ConfigError(f"case {case_or_file!r}: not a bundled case ({', '.join(sorted(CASES))}) "
-                          "nor a TOML file")
+        raise ConfigError(f"case {case_or_file!r}: not a bundled case "
+                          f"({', '.join(sorted([*CASES, *SCENES]))}) nor a TOML file")
     mod = CASES[name]
     defaults = {k: v[0] for k, v in mod.PARAMS.items()}
-    rules = {k: v[1:] for k, v in mod.PARAMS.items()}
-    return build_config(name, defaults, rules, base=mod.BASE, file=file, overrides=overrides)
+    rules = {k: Rule(*v[1:]) for k, v in mod.PARAMS.items()}
+    return build_config(name, defaults, rules, base=mod.BASE, file=file, overrides=overrides,
+                        tables=data)
 
 
 def run_case(case_or_file: str, out_dir, overrides=()) -> dict:
     """Run a case; returns its summary dict (also written to out_dir/summary.json)."""
     config = load_case_config(case_or_file, overrides)
+    if config.scene is not None:
+        return scene.run(config, Path(out_dir))
     return CASES[config.case].run(config, Path(out_dir))

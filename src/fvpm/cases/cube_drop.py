@@ -27,15 +27,18 @@ from fvpm.cases.common import (
 from fvpm.constants import PLOT_UNIFORM_PRESSURE_SPAN
 
 NAME = "cube-drop"
+DESCRIPTION = "the paper's Fig. 2: a random cubic drop becoming a sphere under surface tension"
 #: the final radius the paper reports for Fig. 2 [m]
 PAPER_RADIUS = 1.73e-3
 _POS = (lambda v: v > 0.0, "> 0")
 PARAMS = {
-    "cube_size": (2.75e-3, float, *_POS),
-    "particle_radius": (0.183e-3, float, *_POS),
-    "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]"),
-    "seed": (1, int, lambda v: v >= 0, ">= 0"),
-    "average_from": (2.0 / 3.0, float, lambda v: 0.0 <= v < 1.0, "in [0, 1)"),
+    "cube_size": (2.75e-3, float, *_POS, "m", "edge of the cube the centres are drawn in"),
+    "particle_radius": (0.183e-3, float, *_POS, "m", "kernel radius of every particle"),
+    "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]", "-",
+                     "kernel radius over mean spacing (sets the particle count)"),
+    "seed": (1, int, lambda v: v >= 0, ">= 0", "-", "seed of the random centres"),
+    "average_from": (2.0 / 3.0, float, lambda v: 0.0 <= v < 1.0, "in [0, 1)", "-",
+                     "results are averaged from this fraction of t_end on"),
 }
 BASE = {
     "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 2.5},
@@ -154,7 +157,8 @@ def _plot_particles(path, frames, config):
 #: the coarse variant used by the tests (about 1300 particles)
 coarse = SimpleNamespace(
     NAME="cube-drop-coarse",
-    PARAMS={**PARAMS, "particle_radius": (0.3e-3, float, *_POS)},
+    DESCRIPTION="cube-drop with 0.3 mm particles (about 1300), for tests",
+    PARAMS={**PARAMS, "particle_radius": (0.3e-3, *PARAMS["particle_radius"][1:])},
     BASE=BASE,
     run=run,
 )

@@ -33,12 +33,15 @@ from fvpm.cases.drop_analysis import (
 from fvpm.particles import lattice_ball
 
 NAME = "oscillating-drop"
+DESCRIPTION = "n = 2 drop oscillation: period against Rayleigh, decay against viscosity"
 _POS = (lambda v: v > 0.0, "> 0")
 PARAMS = {
-    "drop_radius": (1.0e-3, float, *_POS),
-    "resolution": (5, int, lambda v: v >= 2, ">= 2"),
-    "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]"),
-    "velocity": (0.05, float, *_POS),
+    "drop_radius": (1.0e-3, float, *_POS, "m", "radius R of the drop"),
+    "resolution": (5, int, lambda v: v >= 2, ">= 2", "-", "resolution R/Δx"),
+    "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]", "-",
+                     "kernel radius over lattice spacing, r/Δx"),
+    "velocity": (0.05, float, *_POS, "m/s",
+                 "amplitude U0 of the initial n = 2 velocity field"),
 }
 BASE = {
     "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 2.5},

@@ -21,14 +21,18 @@ from fvpm.geometry import compute_geometry
 from fvpm.particles import lattice_ball
 
 NAME = "rotating-ball"
+DESCRIPTION = "rigid rotation keeps every exact V_i; eq-4 volumes follow them at Δt and Δt/2"
 _POS = (lambda v: v > 0.0, "> 0")
 PARAMS = {
-    "ball_radius": (1.0e-3, float, *_POS),
-    "spacing": (2.5e-4, float, *_POS),
-    "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]"),
-    "omega": (100.0, float, *_POS),
-    "axis": ([1.0, 2.0, 3.0], "vec3", lambda v: np.linalg.norm(v) > 0.0, "a non-zero vector"),
-    "kinematic_samples": (12, int, lambda v: v >= 2, ">= 2"),
+    "ball_radius": (1.0e-3, float, *_POS, "m", "radius of the ball"),
+    "spacing": (2.5e-4, float, *_POS, "m", "lattice spacing Δx"),
+    "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]", "-",
+                     "kernel radius over lattice spacing, r/Δx"),
+    "omega": (100.0, float, *_POS, "rad/s", "angular velocity of the rotation"),
+    "axis": ([1.0, 2.0, 3.0], "vec3", lambda v: np.linalg.norm(v) > 0.0, "a non-zero vector",
+             "-", "axis of the rotation"),
+    "kinematic_samples": (12, int, lambda v: v >= 2, ">= 2", "-",
+                          "rotation angles sampled by the kinematic check"),
 }
 BASE = {
     "fluid": {"sound_speed": 1.0, "viscosity": 0.0},

@@ -26,12 +26,16 @@ from fvpm.cases.common import (
 from fvpm.particles import lattice_ball
 
 NAME = "static-drop"
+DESCRIPTION = "drop at rest at three resolutions: Laplace pressure 2γ/R, spurious currents"
 _POS = (lambda v: v > 0.0, "> 0")
 PARAMS = {
-    "drop_radius": (1.0e-3, float, *_POS),
-    "resolutions": ([4, 6, 8], "intlist", lambda v: all(n >= 2 for n in v), "integers >= 2"),
-    "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]"),
-    "average_from": (2.0 / 3.0, float, lambda v: 0.0 <= v < 1.0, "in [0, 1)"),
+    "drop_radius": (1.0e-3, float, *_POS, "m", "radius R of the drop"),
+    "resolutions": ([4, 6, 8], "intlist", lambda v: all(n >= 2 for n in v), "integers >= 2", "-",
+                    "resolutions R/Δx, one run each"),
+    "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]", "-",
+                     "kernel radius over lattice spacing, r/Δx"),
+    "average_from": (2.0 / 3.0, float, lambda v: 0.0 <= v < 1.0, "in [0, 1)", "-",
+                     "results are averaged from this fraction of t_end on"),
 }
 BASE = {
     "fluid": {"surface_tension": 0.072, "viscosity": 0.05, "sound_speed": 2.5},

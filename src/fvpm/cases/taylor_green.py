@@ -30,13 +30,17 @@ from fvpm.fluxes import density as tait_density
 from fvpm.particles import cubic_lattice
 
 NAME = "taylor-green"
+DESCRIPTION = "2-D Taylor–Green vortex in a periodic box: energy decay rate and its order"
 _POS = (lambda v: v > 0.0, "> 0")
 PARAMS = {
-    "length": (1.0, float, *_POS),
-    "velocity": (1.0, float, *_POS),
-    "resolutions": ([16, 24, 32], "intlist", lambda v: all(n >= 4 for n in v), "integers >= 4"),
-    "layers": (5, int, lambda v: v >= 5, ">= 5 (the z period must be >= 4 kernel radii)"),
-    "kernel_ratio": (1.0, float, lambda v: 0.87 <= v <= 1.25, "in [0.87, 1.25]"),
+    "length": (1.0, float, *_POS, "m", "period L of the vortex array and of the box"),
+    "velocity": (1.0, float, *_POS, "m/s", "velocity amplitude U"),
+    "resolutions": ([16, 24, 32], "intlist", lambda v: all(n >= 4 for n in v),
+                    "integers >= 4", "-", "particles per period L, one run each"),
+    "layers": (5, int, lambda v: v >= 5, ">= 5 (the z period must be >= 4 kernel radii)",
+               "-", "particle layers of the periodic slab in z"),
+    "kernel_ratio": (1.0, float, lambda v: 0.87 <= v <= 1.25, "in [0.87, 1.25]", "-",
+                     "kernel radius over lattice spacing, r/Δx"),
 }
 BASE = {
     "fluid": {"density": 1000.0, "sound_speed": 20.0, "viscosity": 10.0},

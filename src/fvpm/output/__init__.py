@@ -3,9 +3,11 @@
 * :func:`write_vtp` / :func:`write_pvd` — ParaView files (see :mod:`fvpm.output.vtk`).
 * :class:`RunOutput` — one run's output folder (see :mod:`fvpm.output.run_output`).
 * :class:`Progress` — rate-limited progress lines through :mod:`logging`.
+* :func:`write_report` — plots and a Markdown page of a run folder (:mod:`fvpm.output.report`).
 """
 
+from fvpm.output.report import write_report
 from fvpm.output.run_output import Progress, RunOutput
 from fvpm.output.vtk import write_pvd, write_vtp
 
-__all__ = ["RunOutput", "Progress", "write_vtp", "write_pvd"]
+__all__ = ["RunOutput", "Progress", "write_vtp", "write_pvd", "write_report"]

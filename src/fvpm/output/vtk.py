@@ -35,7 +35,7 @@ from pathlib import Path, PurePath
 
 import numpy as np
 
-__all__ = ["write_vtp", "write_pvd", "atomic_write"]
+__all__ = ["write_vtp", "write_pvd", "atomic_write", "read_vtp", "read_pvd"]
 
 logger = logging.getLogger(__name__)
 
@@ -208,3 +208,36 @@ def write_pvd(path: str | os.PathLike,
         ET.SubElement(coll, "DataSet", timestep=repr(t), group="", part="0",
                       file=PurePath(file).as_posix())
     return atomic_write(path, _xml_bytes(root))
+
+
+# --------------------------------------------------------------------------- readers
+
+
+def read_pvd(path: str | os.PathLike) -> list[tuple[float, Path]]:
+    """The (time, file) entries of a .pvd collection, files resolved from its folder."""
+    path = Path(path)
+    root = ET.parse(path).getroot()
+    return [(float(ds.get("timestep")), path.parent / ds.get("file"))
+            for ds in root.iter("DataSet")]
+
+
+def read_vtp(path: str | os.PathLike) -> tuple[np.ndarray, dict]:
+    """Positions (N, 3) and point data {name: (N,) or (N, 3)} of a .vtp written by
+    :func:`write_vtp` (either encoding); for reports, which must not need VTK installed."""
+    root = ET.parse(path).getroot()
+    piece = root.find("PolyData/Piece")
+    n = int(piece.get("NumberOfPoints"))
+
+    def values(el):
+        dtype = np.dtype("<f8") if el.get("type") == "Float64" else np.dtype("<i8")
+        if el.get("format") == "binary":
+            raw = base64.b64decode((el.text or "").strip())
+            data = np.frombuffer(raw[HEADER_DTYPE.itemsize:], dtype=dtype)
+        else:
+            data = np.array((el.text or "").split(), dtype=dtype)
+        comps = int(el.get("NumberOfComponents", "1"))
+        return data.reshape(n, comps) if comps > 1 else data
+
+    positions = values(piece.find("Points/DataArray")).reshape(n, 3)
+    point_data = {el.get("Name"): values(el) for el in piece.findall("PointData/DataArray")}
+    return positions, point_data
