@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from fvpm.case_reference import reference_markdown
-from fvpm.cases import CASES, SCENES, load_case_config, run_case
+from fvpm.cases import CASES, SCENES, load_case_config
 from fvpm.cli import main
 from fvpm.config import ConfigError, config_to_toml, to_toml
 from fvpm.particles import (
@@ -293,6 +293,13 @@ def test_user_file_over_a_bundled_scene(tmp_path):
     assert config.run.t_end == 2e-3 and config.scene.bodies[0].radius == 1e-3
     with pytest.raises(ConfigError, match="body keys cannot be set"):
         load_case_config("free-drop", ["body.radius=1.0"])
+    with pytest.raises(ConfigError, match="walls are not supported yet"):
+        load_case_config("free-drop", ["wall.angle=1.0"])
+    named = tmp_path / "named.toml"
+    named.write_text('[case]\nname = 5\n[[body]]\nshape = "ball"\nradius = 1.0\n'
+                     'spacing = 0.5\n')
+    with pytest.raises(ConfigError, match=rf"{named}: case\.name = 5: must be a name"):
+        load_case_config(str(named))
     with pytest.raises(ConfigError, match=r"--set initial\.pressure=hot: initial\.pressure"):
         load_case_config("free-drop", ["initial.pressure=hot"])
 

@@ -58,10 +58,10 @@ def _config_section(table: str, dataclass_type) -> list:
 
 
 def _scene_rows(keys: dict) -> list:
-    from fvpm.scene import _REQUIRED
+    from fvpm.scene import REQUIRED
     rows = []
     for k, key in keys.items():
-        if key.default is _REQUIRED:
+        if key.default is REQUIRED:
             default = "required"
         elif callable(key.default):
             default = key.default_text

@@ -20,7 +20,7 @@ generated from it); every error names the file, the key (``body[2].radius``) and
 import logging
 import math
 import re
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Callable, NamedTuple
 
 import numpy as np
@@ -28,26 +28,26 @@ import numpy as np
 from fvpm.config import Config, ConfigError, Rule, _coerce, build_config, parse_override
 from fvpm.particles import COVERING_RATIO, Ball, Box, Cylinder, fill_lattice, fill_random
 
-__all__ = ["Scene", "Body", "SCENE_KEYS", "SCENE_TABLES", "CASE_KEYS", "scene_config",
-           "scene_particles", "scene_state", "WALLS_NOT_SUPPORTED"]
+__all__ = ["Scene", "Body", "Key", "REQUIRED", "SCENE_KEYS", "SCENE_TABLES", "CASE_KEYS",
+           "scene_config", "scene_particles", "scene_state", "WALLS_NOT_SUPPORTED"]
 
 log = logging.getLogger(__name__)
 
 #: the top-level tables of a scene file that fvpm.config does not read
 SCENE_TABLES = ("domain", "initial", "body", "wall")
 WALLS_NOT_SUPPORTED = "walls are not supported yet (fluid bodies only)"
-_REQUIRED = object()
+REQUIRED = object()
 _NAMED_VELOCITIES = ("rotation", "taylor-green")
 _SHAPES = ("box", "ball", "cylinder")
 
 
 class Key(NamedTuple):
-    """One scene key: its Rule, its default (_REQUIRED: must be given where it applies; a
+    """One scene key: its Rule, its default (REQUIRED: must be given where it applies; a
     callable: computed from the body's other keys, described by default_text) and where it
     applies (``applies(body) -> bool`` on the keys resolved before it, ``where`` in words)."""
 
     rule: Rule
-    default: object = _REQUIRED
+    default: object = REQUIRED
     where: str = ""
     applies: Callable = lambda body: True
     default_text: str = ""
@@ -203,7 +203,7 @@ class Scene:
     periodic: tuple = (0.0, 0.0, 0.0)
     pressure: str = "zero"
     surface_height: float | None = None
-    source: str = ""
+    source: str = field(default="", compare=False)   # the file of the bodies (for errors)
 
     def as_dict(self) -> dict:
         initial = {"pressure": self.pressure}
@@ -254,7 +254,7 @@ def _resolve(table: dict, source, keys: dict, prefix: str, fallback: str = "") -
             continue
         if k in table:
             value = table[k]
-        elif key.default is _REQUIRED:
+        elif key.default is REQUIRED:
             raise ConfigError(f"{src(k) or fallback}: {name}: missing (required"
                               f"{' where ' + key.where if key.where else ''}: "
                               f"{key.rule.doc})")
@@ -291,6 +291,8 @@ def _layer_tables(layers, overrides):
         if t == "body":
             raise ConfigError(f"--set {text}: body keys cannot be set from the command line; "
                               "edit the scene file")
+        if t == "wall":
+            raise ConfigError(f"--set {text}: {WALLS_NOT_SUPPORTED}")
         (k, v), = kv.items()
         merged[t][0][k] = v
         merged[t][1][k] = f"--set {text}"
@@ -301,7 +303,7 @@ def scene_config(name: str, layers: list, overrides=()) -> Config:
     """The Config of a scene: ``layers`` is [(source, TOML dict), …], later layers override
     earlier ones (a bundled scene, then a user file that names it); ``overrides`` are
     ``--set`` texts. Raises ConfigError naming the source, the key and the allowed range."""
-    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*", name or ""):
+    if not (isinstance(name, str) and re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*", name)):
         raise ConfigError(f"{layers[-1][0]}: case.name = {name!r}: must be a name of letters, "
                           "digits, '-', '_' and '.' (it names the output folder)")
     for source, data in layers:

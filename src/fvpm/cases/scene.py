@@ -8,7 +8,6 @@ momentum and centre-of-mass velocity beside these references. The run ends with 
 (report/report.md, fvpm.output.report).
 """
 
-import logging
 from pathlib import Path
 
 import numpy as np
@@ -18,8 +17,6 @@ from fvpm.scene import scene_state
 
 NAME = "scene"
 DESCRIPTION = "a scene file: fluid bodies in TOML, with conservation results"
-
-log = logging.getLogger(__name__)
 
 
 def run(config, out_dir: Path) -> dict:

@@ -46,8 +46,12 @@ def write_report(out_dir) -> Path:
     folder = out / "report"
     try:
         folder.mkdir(exist_ok=True)
+        return _write(out, folder, summary, columns)
     except OSError as exc:
-        raise ReportError(f"{folder}: cannot be created ({exc.strerror})") from None
+        raise ReportError(f"{folder}: cannot be written ({exc.strerror or exc})") from None
+
+
+def _write(out: Path, folder: Path, summary: dict, columns: dict) -> Path:
     inputs = summary.get("inputs", {})
     fluid = inputs.get("fluid", {})
     gamma = float(fluid.get("surface_tension") or 0.0)
@@ -308,6 +312,11 @@ def _markdown(summary: dict, figures: list, picture) -> str:
         lines += ["## Particles", "", f"![particles]({file})", "", caption, ""]
     inputs = summary.get("inputs")
     if inputs:
-        lines += ["## Inputs", "", "The resolved configuration (`fvpm run` accepts it as a "
-                  "file):", "", "```toml", to_toml(inputs).rstrip("\n"), "```"]
+        try:
+            text, lang = to_toml(inputs).rstrip("\n"), "toml"
+            intro = "The resolved configuration (`fvpm run` accepts it as a file):"
+        except TypeError:    # a null (a non-finite input written to JSON): not TOML
+            text, lang = json.dumps(inputs, indent=2, ensure_ascii=False), "json"
+            intro = "The resolved configuration:"
+        lines += ["## Inputs", "", intro, "", f"```{lang}", text, "```"]
     return "\n".join(lines).rstrip("\n") + "\n"
