@@ -81,7 +81,7 @@ def test_cylinder_lattice_and_containment():
     along = pos @ k
     radial = np.linalg.norm(pos - along[:, None] * k, axis=1)
     assert np.all(np.abs(along) < 2.0) and np.all(radial < 1.0)
-    # lattice count ≈ volume / Δx³ (boundary layer: measured 0.3 % off at this resolution)
+    # lattice count ≈ volume / Δx³ (the boundary layer: measured −1.1 % at R/Δx = 5)
     assert abs(len(pos) * 0.2 ** 3 / cyl.volume() - 1.0) < 0.03
 
 
@@ -164,7 +164,7 @@ rotation_axis = [0.0, 0.0, 2.0]
 
 def test_hydrostatic_pressure(tmp_path):
     """p = ρ0 g (h − z) at every particle, as the solver reads it back from m/V (the mass is
-    made from that density and the exact volume). Measured error 4e-13 Pa."""
+    made from that density and the exact volume). Measured error 2e-11 Pa of 8.6 Pa."""
     from fvpm.solver import Model
     path = scene_file(tmp_path, """
 [fluid]
@@ -187,7 +187,8 @@ spacing = 2.5e-4
 
 def test_periodic_taylor_green_scene_matches_the_python_case(tmp_path):
     """The Taylor–Green setup written as a scene (periodic box, named velocity field) gives
-    the particles and velocities of the taylor-green case (measured difference 2e-16)."""
+    the particles and velocities of the taylor-green case (measured: the same positions,
+    velocities within 6e-17 m/s)."""
     from fvpm.cases.taylor_green import initial_state
     n, layers = 8, 5
     dx = 1.0 / n
