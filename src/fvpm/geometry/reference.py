@@ -41,6 +41,10 @@ n̂ = sinθ cosφ e1 + sinθ sinφ e2 + cosθ a and dA = r_i² sinθ dθ dφ.
    ε; panels are therefore graded geometrically (factor 3) towards small neighbours, so that
    no panel is wider than 4× its distance to the next break point (the poles act as mirrors).
 
+Plane walls (:mod:`fvpm.geometry.reference_walls`) add the caps of S_i behind each wall as
+further φ-intervals: they are break circles like the others, do not count in n and set the
+integrand to 0 where they cover (``n_walls`` of :func:`_latitude_integrals`).
+
 Accuracy (measured, see tests/test_reference.py): with the default 24 nodes per panel, caps,
 pairs, nested balls, tangent and identical circles agree with closed forms to ≤ 2.5e-14 r²,
 and the identities Σ_i E_i = 0, B_i = E_i, Σ_i V_i = ⅓ Σ_i (r_i A_i + x_i·E_i) and
@@ -388,7 +392,7 @@ def _weight_tables(n_max):
     return w, 1.0 / (n + 1.0), (n == 0).astype(np.float64)
 
 
-def _latitude_integrals(theta, theta_c, alpha, psi, n_full, tables):
+def _latitude_integrals(theta, theta_c, alpha, psi, n_full, tables, n_walls=0):
     """φ-integrals on latitudes θ (M,) for K caps, in closed form.
 
     Parameters
@@ -397,16 +401,20 @@ def _latitude_integrals(theta, theta_c, alpha, psi, n_full, tables):
     theta_c, alpha, psi : (K,) cap centre polar angle, angular radius, centre azimuth.
     n_full : number of neighbours covering all of S_i.
     tables : output of :func:`_weight_tables` with n_max >= K + n_full.
+    n_walls : the last ``n_walls`` caps are the parts of S_i behind plane walls
+        (:mod:`fvpm.geometry.reference_walls`): they do not count in n, and every integrand
+        is 0 where at least one of them covers the point (the support is B_i ∩ H).
 
     Returns
     -------
-    cap : (M, K, 3)  ∫ w(n) 1[cap k] [1, cos φ, sin φ] dφ
+    cap : (M, K, 3)  ∫ w(n) 1[cap k] [1, cos φ, sin φ] dφ (wall columns: ignore)
     total_w : (M, 3) ∫ w(n) [1, cos φ, sin φ] dφ over the whole latitude
     self0 : (M,)     ∫ 1/(n+1) dφ
     exposed : (M, 3) ∫ [n = 0] [1, cos φ, sin φ] dφ
     """
     w_tab, self_tab, exp_tab = tables
     m, k = theta.size, theta_c.size
+    ball = np.arange(k) < k - n_walls
     th = theta[:, None]
     # den ∓ num of cos β = num/den (den = sinθ_c sinθ, num = cosα − cosθ_c cosθ), as
     # products of sines: exact signs at the extreme latitudes and no division by den.
@@ -430,17 +438,22 @@ def _latitude_integrals(theta, theta_c, alpha, psi, n_full, tables):
     start = np.where(part, start, 0.0)
     end = np.where(part, end, 0.0)
     base_k = (full | wrap).astype(np.int64)
-    base = n_full + base_k.sum(axis=1)
+    base = n_full + base_k[:, ball].sum(axis=1)
+    base_wall = base_k[:, ~ball].sum(axis=1)
 
     events = np.concatenate([start, end], axis=1)                  # (M, 2K)
     step = np.concatenate([np.ones(k, np.int64), -np.ones(k, np.int64)])
+    is_ball = np.concatenate([ball, ball])
     # Stable sort with all +1 events first: at coincident end points the running count never
     # dips below its value on either side, so zero-width pieces stay within the tables.
     order = np.argsort(events, axis=1, kind="stable")
     sorted_events = np.take_along_axis(events, order, axis=1)
+    zero = np.zeros((m, 1), np.int64)
     n_piece = base[:, None] + np.concatenate(
-        [np.zeros((m, 1), np.int64), np.cumsum(step[order], axis=1)], axis=1)
+        [zero, np.cumsum(np.where(is_ball, step, 0)[order], axis=1)], axis=1)
     n_piece = np.clip(n_piece, 0, len(w_tab) - 1)                  # (M, 2K+1)
+    fluid = (base_wall[:, None] + np.concatenate(
+        [zero, np.cumsum(np.where(is_ball, 0, step)[order], axis=1)], axis=1)) <= 0
 
     bounds = np.concatenate(
         [np.zeros((m, 1)), sorted_events, np.full((m, 1), _TWO_PI)], axis=1)
@@ -448,6 +461,7 @@ def _latitude_integrals(theta, theta_c, alpha, psi, n_full, tables):
         [np.diff(bounds, axis=1), np.diff(np.sin(bounds), axis=1),
          -np.diff(np.cos(bounds), axis=1)], axis=2)                # (M, 2K+1, 3)
 
+    basis = basis * fluid[:, :, None]                                # nothing behind a wall
     weighted = w_tab[n_piece][:, :, None] * basis
     total_w = weighted.sum(axis=1)
     # cumulative integral from φ = 0 up to each sorted event, then back to event order
@@ -483,33 +497,43 @@ def _surface_sums(theta, dtheta, phi_integrals):
     return area, vector
 
 
-def _sphere(i, centres, radii, nodes, frame):
-    """:func:`sphere_reference` on validated input; ``frame`` rows (e1, e2, axis)."""
+def _sphere(i, centres, radii, nodes, frame, wall_caps=None):
+    """:func:`sphere_reference` on validated input; ``frame`` rows (e1, e2, axis).
+
+    ``wall_caps`` = (u (L, 3), cos α (L,), α (L,)): the caps of S_i behind the L walls that cut
+    it (:mod:`fvpm.geometry.reference_walls`); they carry no weight and are break circles.
+    """
     ri = radii[i]
     nb, kind, u, cos_alpha, alpha = _neighbour_caps(i, centres, radii)
     cap_idx = np.flatnonzero(kind == 1)
     n_full = int(np.count_nonzero(kind == 2))
-    u_frame = u[cap_idx] @ frame.T
+    u_caps, cos_caps, alpha_c = u[cap_idx], cos_alpha[cap_idx], alpha[cap_idx]
+    n_walls = 0
+    if wall_caps is not None:
+        n_walls = len(wall_caps[1])
+        u_caps = np.concatenate([u_caps, wall_caps[0]])
+        cos_caps = np.concatenate([cos_caps, wall_caps[1]])
+        alpha_c = np.concatenate([alpha_c, wall_caps[2]])
+    u_frame = u_caps @ frame.T
     theta_c, psi = _polar_angles(u_frame)
-    alpha_c = alpha[cap_idx]
 
     breaks = np.concatenate([
         _cap_extreme_latitudes(theta_c, alpha_c),
-        _crossing_latitudes(u_frame, cos_alpha[cap_idx]),
+        _crossing_latitudes(u_frame, cos_caps),
     ])
     theta, dtheta = _panel_nodes(_graded_panels(_merge_breaks(breaks)), nodes)
 
     k = cap_idx.size
     tables = _weight_tables(k + n_full)
-    cap_area, cap_vec = np.zeros(k), np.zeros((k, 3))
+    cap_area, cap_vec = np.zeros(k + n_walls), np.zeros((k + n_walls, 3))
     tot_area, tot_vec = 0.0, np.zeros(3)
     exp_area, exp_vec = 0.0, np.zeros(3)
     self_area = 0.0
-    chunk = max(1, _CHUNK_ENTRIES // (2 * k + 1))
+    chunk = max(1, _CHUNK_ENTRIES // (2 * (k + n_walls) + 1))
     for lo in range(0, theta.size, chunk):
         th, dth = theta[lo:lo + chunk], dtheta[lo:lo + chunk]
         cap, total_w, self0, exposed = _latitude_integrals(
-            th, theta_c, alpha_c, psi, n_full, tables)
+            th, theta_c, alpha_c, psi, n_full, tables, n_walls)
         a, v = _surface_sums(th, dth, cap)
         cap_area += a
         cap_vec += v
@@ -525,8 +549,8 @@ def _sphere(i, centres, radii, nodes, frame):
     gamma = np.zeros((len(nb), 3))
     area = np.zeros(len(nb))
     # frame components back to global ones: v = v1 e1 + v2 e2 + v3 a
-    gamma[cap_idx] = r2 * cap_vec @ frame
-    area[cap_idx] = r2 * cap_area
+    gamma[cap_idx] = r2 * cap_vec[:k] @ frame
+    area[cap_idx] = r2 * cap_area[:k]
     full = kind == 2
     gamma[full] = r2 * tot_vec @ frame
     area[full] = r2 * tot_area
@@ -600,9 +624,14 @@ def reference_geometry(centres, radii, nodes: int = 24) -> ReferenceGeometry:
     centres, radii = check_centres_radii(centres, radii)
     nodes = _check_nodes(nodes)
     frame = np.eye(3)
-    n = len(radii)
-    spheres = [_sphere(i, centres, radii, nodes, frame) for i in range(n)]
+    spheres = [_sphere(i, centres, radii, nodes, frame) for i in range(len(radii))]
+    return _assemble(centres, radii, spheres)
 
+
+def _assemble(centres, radii, spheres):
+    """ReferenceGeometry from the SphereReference of every ball (the volume without any
+    wall term; :mod:`fvpm.geometry.reference_walls` adds ⅓ Σ_w h_iw s_iw)."""
+    n = len(radii)
     pairs = _overlapping_pairs(centres, radii)
     gamma_ij = np.zeros((len(pairs), 3))
     gamma_ji = np.zeros((len(pairs), 3))
