@@ -209,6 +209,25 @@ def test_block_on_a_floor(ratio):
                                               np.ptp(s[[0, 1, 1, 2], [1, 0, 2, 1]])), 1e-12)
 
 
+def test_four_discs_meeting_at_a_point_shares_closed_form():
+    # r/Δx = √3/2: the 3×3 floor discs (ρ = Δx/√2) overlap only edge-adjacent discs, in
+    # lenses of area π/4 − 1/2 covered twice; a disc with k such neighbours keeps
+    # s = πρ² − k (π/4 − 1/2)/2, although four circles pass through every square centre.
+    centres, radii, walls = block_on_floor(3, 3, 1, math.sqrt(3) / 2)
+    g = reference_geometry_walls(centres, radii, walls)
+    k = np.array([2, 3, 2, 3, 4, 3, 2, 3, 2])
+    expected = PI / 2 - k * (PI / 4 - 0.5) / 2
+    # measured 1.6e-15
+    assert_below("4 discs at a point: s", np.abs(g.wall_area[:, 0] - expected).max(), 1e-12)
+    # a 1e-9 jitter moves every result by O(1e-9): the coincidences are exact limits
+    jittered = centres + 1e-9 * np.random.default_rng(2).uniform(-1, 1, centres.shape)
+    h = reference_geometry_walls(jittered, radii, walls)
+    assert g.pairs.tolist() == h.pairs.tolist()
+    for f in ("gamma_ji", "exposed_area", "volume", "wall_area"):
+        # measured 5.3e-9 (A_i), i.e. ~ the jitter times the area's derivative
+        assert np.abs(getattr(h, f) - getattr(g, f)).max() < 1e-7, f
+
+
 def test_jittered_block_on_a_floor():
     # Σ V_i involves every s_iw weighted by its own h_iw: the image check tests shares one by
     # one once the heights differ. 2×2×2 keeps the 16-ball image reference fast.
