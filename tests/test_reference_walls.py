@@ -52,7 +52,7 @@ def boundary_from_pairs(g, n):
 
 
 def wall_union_volume(g, centres, radii, walls):
-    """⅓[Σ_i (r_i A_i + x_i·E_i) − Σ_w (p_w·n_w) A_LS,w] (NOTES §7)."""
+    """⅓[Σ_i (r_i A_i + x_i·E_i) − Σ_w (p_w·n_w) A_LS,w] (docs/method.md §7)."""
     pn = np.einsum("wk,wk->w", np.asarray(walls[0]), np.asarray(walls[1]))
     return union_from_exposed(g, centres, radii) - float(pn @ g.wall_area.sum(axis=0)) / 3.0
 
@@ -83,7 +83,7 @@ def check_mirror(label, g, centres, radii, walls, tol):
 
 
 def cap_quantities(r, h):
-    """One ball at height h < r above a wall (NOTES §7): A, |E|, s, V."""
+    """One ball at height h < r above a wall (docs/method.md §7): A, |E|, s, V."""
     return (2 * PI * r * (r + h), PI * (r - h) * (r + h), PI * (r - h) * (r + h),
             PI * (r + h) ** 2 * (2 * r - h) / 3)
 

@@ -25,7 +25,7 @@ MOMENTUM_DRIFT_MAX = 1e-10
 
 
 def test_eq4_is_the_time_derivative_of_the_geometric_volume():
-    """NOTES §3 item 5 (geometric conservation): with eq 6, eq 4 equals dV_i/dt of the exact
+    """docs/method.md §3 item 5 (geometric conservation): with eq 6, eq 4 equals dV_i/dt of the exact
     volume of eq 12, along any motion. Central differences of V_i(x + s ẋ), Richardson
     extrapolated; measured agreement 3e-11 relative to max|V̇| (the difference error)."""
     rng = np.random.default_rng(4)

@@ -1,4 +1,4 @@
-"""Exact gradient of the free-surface area (eq 25–28, NOTES §6) against finite differences."""
+"""Exact gradient of the free-surface area (eq 25–28, docs/method.md §6) against finite differences."""
 
 import math
 

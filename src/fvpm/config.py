@@ -57,7 +57,7 @@ class NumericsConfig:
     """Scheme choices. flux: interface flux; order: 1 (piecewise constant) or 2 (limited
     reconstruction); limiter of the reconstruction; integrator: explicit SSP Runge–Kutta;
     cfl: acoustic Courant number; viscous_factor, capillary_factor: safety factors of the
-    viscous and capillary time-step limits (NOTES §8); ale: strength of the particle-shifting
+    viscous and capillary time-step limits (docs/method.md §8); ale: strength of the particle-shifting
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
     surface_tension_correction: apply eq 29's factor (1 − 1/η²), η = (r_i + r_j)/d_ref;
     geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES)."""

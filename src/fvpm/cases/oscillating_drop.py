@@ -4,7 +4,7 @@ A spherical ball of water (cut from a lattice, R/Δx = ``resolution``) is starte
 potential-flow velocity of the n = 2 mode, u = U0 (−x, −y, 2z)/R about its centre, and left to
 oscillate under surface tension. The deformation D(t) = ⟨z²⟩ − ½⟨x² + y²⟩ (mass-weighted,
 about the centre of mass) oscillates with ω² = n(n−1)(n+2) γ/(ρR³) = 8γ/(ρR³) and decays as
-exp(−t/τ), τ = R²/((n−1)(2n+1)ν) = R²/(5ν) (NOTES §9). Period and decay time come from a
+exp(−t/τ), τ = R²/((n−1)(2n+1)ν) = R²/(5ν) (docs/method.md §9). Period and decay time come from a
 least-squares fit of D = c + A e^(−t/τ) cos(ωt + φ) (the offset c is the mean deformation
 the drop oscillates about); zero-crossing and peak-ratio estimates are reported beside them
 (zero crossings are biased by c, most when the run holds few of them). R is the radius of

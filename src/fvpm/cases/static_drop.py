@@ -1,4 +1,4 @@
-"""`static-drop`: a spherical drop at rest, at three resolutions (paper §IV, NOTES §9).
+"""`static-drop`: a spherical drop at rest, at three resolutions (paper §IV, docs/method.md §9).
 
 A ball of water cut from a cubic lattice (R/Δx = 4, 6, 8 by default), no gravity, surface
 tension γ. The interior pressure must settle at the Young–Laplace jump Δp = 2γ/R; the residual

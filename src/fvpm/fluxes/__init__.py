@@ -1,4 +1,4 @@
-"""Inviscid fluxes and equation of state of the weakly compressible FVPM (paper §II, NOTES §8).
+"""Inviscid fluxes and equation of state of the weakly compressible FVPM (paper §II, docs/method.md §8).
 
 - :mod:`fvpm.fluxes.eos`: Murnaghan–Tait equation of state (paper eq 2), gauge pressure,
   sound speed and its inverse, as scalar ``@njit`` functions and numpy ufuncs.

@@ -3,7 +3,7 @@
     p(ρ) = ρ0 a² / γ · ((ρ/ρ0)^γ − 1)
 
 p is the *gauge* pressure: p(ρ0) = 0, so the free-surface boundary condition is simply p_b = 0
-(NOTES §8) and a liquid at rest without gravity carries no pressure force. a is the numerical
+(docs/method.md §8) and a liquid at rest without gravity carries no pressure force. a is the numerical
 speed of sound at the reference density ρ0 (paper: ten times the largest flow speed), γ = 7 for
 water. The state is barotropic (isothermal model, no energy equation), so ρ alone fixes p and c.
 

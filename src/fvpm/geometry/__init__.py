@@ -1,4 +1,4 @@
-"""Exact geometry of overlapping spherical top-hat kernels (paper §III, NOTES §2–5)."""
+"""Exact geometry of overlapping spherical top-hat kernels (paper §III, docs/method.md §2–5)."""
 
 from fvpm.geometry.api import Geometry, compute_geometry, geometry_in_order
 from fvpm.geometry.pairs import PairData

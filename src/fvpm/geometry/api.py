@@ -30,7 +30,7 @@ class Geometry:
     exposed_vector: (N, 3) [m²] E_i = ∫ n̂ dA over that part (equals B_i without walls).
     volume:         (N,) [m³] V_i = ∫ W_i/σ dV (eq 12); Σ_i V_i is the volume of the union.
     neighbour_count:(N,) int64, number of overlapping neighbours of each ball.
-    free_surface_gradient: (N, 3) [m] ∂A_free/∂x_i, A_free = Σ_i A_i (eq 25–28, NOTES §6).
+    free_surface_gradient: (N, 3) [m] ∂A_free/∂x_i, A_free = Σ_i A_i (eq 25–28, docs/method.md §6).
     pair_data:      the pairs and their vectors (:class:`fvpm.geometry.pairs.PairData`); the
                     properties below are views of it:
     pairs (P, 2) int64 (i < j, sorted), gamma_ij (P, 3) Γ_ij (on sphere j inside ball i,

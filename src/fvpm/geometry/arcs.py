@@ -18,7 +18,7 @@ __all__ = ["arc_vector_area", "pole_frame", "pole_angle", "arc_pole_area", "weig
 def weight(n):
     """w(n) = 1/(n+1) − 1/n, the top-hat weight of eq 16 with n counting OTHER balls.
 
-    NOTES §2: the paper's eq 16 written with σ = σ⁻ = n+1 gives the wrong weight; this is the
+    docs/method.md §2: the paper's eq 16 written with σ = σ⁻ = n+1 gives the wrong weight; this is the
     weight that follows from eq 8 and eq 14. w(0) is never used (a face inside a ball has
     n ≥ 1); it returns 0 so that prefix sums over arcs stay finite.
     """
@@ -29,7 +29,7 @@ def weight(n):
 
 @njit(cache=True)
 def arc_vector_area(h, rho, ux, uy, uz, ax, ay, az, bx, by, bz, dt, s0, c0, s1, c1):
-    """½ ∫ x × dx along the arc t0 → t1 (NOTES §4), origin at the sphere centre.
+    """½ ∫ x × dx along the arc t0 → t1 (docs/method.md §4), origin at the sphere centre.
 
     With c = h u:  ½ ∫ x × dx = ½ [ ρ² Δt u − h ρ ((sin t1 − sin t0) a − (cos t1 − cos t0) b) ].
     s0, c0, s1, c1 are sin/cos of t0 and t1. Summed over the boundary arcs of a face (each with

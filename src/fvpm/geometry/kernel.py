@@ -85,7 +85,7 @@ def assemble(centres, radii, box, start, index, reverse, slot_gamma, slot_area, 
     box: (3,) periods (0 = not periodic): x_l − x_k is the minimum-image displacement.
     For the entry s = (k→l), slot_gamma[s] = Γ_lk (on S_k inside B_l) and
     slot_gamma[reverse[s]] = Γ_kl. Then Δ_kl = Γ_kl − Γ_lk (eq 5), B_k = −Σ_l Δ_kl (eq 7), and
-    the exact volume of eq 12 by the divergence theorem (NOTES §3 item 4):
+    the exact volume of eq 12 by the divergence theorem (docs/method.md §3 item 4):
         V_k = ⅓ [ r_k Σ_P A_P/(n_P+1) + Σ_l ( r_l G_kl + (x_l − x_k)·Γ_kl ) ].
     grad: ∂A_free/∂x_k = Σ_l ½ (F_kl − F_lk) (eq 25–28): each shared free-surface arc enters
     both spheres' sums with opposite signs, so Σ_k grad_k = 0 to round-off.

@@ -11,8 +11,8 @@ where n(p) is the number of balls OTHER than i whose open ball contains p (paper
 
 * w(n)·1[p ∈ B_j] with w(n) = 1/(n+1) − 1/n = −1/(σ⁺σ⁻): the interaction vector Γ_ji
   (eq 14, equivalently eq 16 once its σ is read as n: the literal eq 16 weight
-  1/(σ+1) − 1/σ with σ = n+1 is wrong, see shared/NOTES.md §2) and its scalar analogue G_ji;
-* 1/(n+1): the "self" area of eq 12 by the divergence theorem (NOTES §3 item 4);
+  1/(σ+1) − 1/σ with σ = n+1 is wrong, see docs/method.md §2) and its scalar analogue G_ji;
+* 1/(n+1): the "self" area of eq 12 by the divergence theorem (docs/method.md §3 item 4);
 * 1[n = 0]: the exposed (free-surface) area A_i and area vector E_i.
 
 Because f(n) is piecewise constant on the elementary surfaces P, these integrals equal the
@@ -618,7 +618,7 @@ def reference_geometry(centres, radii, nodes: int = 24) -> ReferenceGeometry:
     Returns
     -------
     ReferenceGeometry (shapes in its docstring). Volumes follow eq 12 by the divergence
-    theorem about x_i (NOTES §3 item 4):
+    theorem about x_i (docs/method.md §3 item 4):
     V_i = ⅓ [ r_i self_area_i + Σ_k ( r_k G_ik + (x_k − x_i)·Γ_ik ) ], Γ_ik, G_ik on S_k.
     """
     centres, radii = check_centres_radii(centres, radii)

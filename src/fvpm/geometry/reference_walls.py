@@ -1,4 +1,4 @@
-"""Slow, independent reference for the exact geometry with plane walls (NOTES §7).
+"""Slow, independent reference for the exact geometry with plane walls (docs/method.md §7).
 
 The yardstick for the fast wall kernel, built like :mod:`fvpm.geometry.reference` and sharing
 its sphere quadrature, but no code with the fast kernel. A wall w is a point p_w and a unit
@@ -28,7 +28,7 @@ parameterised by (u, v) in an orthonormal frame of n_w:
    (the same helpers), in coordinates scaled by the largest disc radius.
 
 Derived: W_i = −Σ_w n_w s_iw; the divergence theorem about x_i over B_i ∩ H gives
-V_i = (the formula of NOTES §3 item 4 restricted to H) + ⅓ Σ_w h_iw s_iw, since on plane w
+V_i = (the formula of docs/method.md §3 item 4 restricted to H) + ⅓ Σ_w h_iw s_iw, since on plane w
 the outward normal is −n_w and (x − x_i)·(−n_w) = h_iw, and σ = m there.
 
 Accuracy (measured, tests/test_reference_walls.py, default 24 nodes): closed forms (one ball

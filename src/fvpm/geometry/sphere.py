@@ -6,7 +6,7 @@ arcs; an arc on C_c whose other covering caps number m separates the face inside
 (coverage m+1) from the face outside it (coverage m). Every face sum Σ_P f(P) X_P with X_P the
 area vector S_P or the area A_P is therefore a sum over arcs of (f(inside) − f(outside)) times
 the arc integral of X, because X_P is the sum over the boundary arcs of P (area vector:
-½∮ x × dx, NOTES §4; area: the 1-form of :func:`fvpm.geometry.arcs.pole_frame`, plus 4π r²
+½∮ x × dx, docs/method.md §4; area: the 1-form of :func:`fvpm.geometry.arcs.pole_frame`, plus 4π r²
 for the face that holds the pole). No face has to be traced: this is the paper's set-operation
 partition (eq 17–18) evaluated arc by arc, and it is the same for every configuration, whatever
 its degeneracy:
@@ -26,8 +26,8 @@ its degeneracy:
   of two complementary caps, neither contains the other's circle. Results do not depend on the
   order, since the limit is continuous (the sliver between the circles has no area).
 
-Weights, per face P of coverage n_P (NOTES §2, §3): Γ_ji: w(n_P) = 1/(n_P+1) − 1/n_P for the
-faces inside B_j (eq 14–16); self term 1/(n_P+1) for the volume (NOTES §3 item 4); exposed
+Weights, per face P of coverage n_P (docs/method.md §2, §3): Γ_ji: w(n_P) = 1/(n_P+1) − 1/n_P for the
+faces inside B_j (eq 14–16); self term 1/(n_P+1) for the volume (docs/method.md §3 item 4); exposed
 area and vector: [n_P = 0].
 """
 
@@ -547,7 +547,7 @@ def partition_sphere(i, centres, radii, box, start, index, poles,
                 ey -= ly
                 ez -= lz
                 # free-surface arc between S_i and S_j: its part of ∂A_free/∂x_i (eq 27–28,
-                # NOTES §6), (r_j τ̂_nj − r_i τ̂_ni)/d with τ̂_ni = ∫ (x_j − x) dt and
+                # docs/method.md §6), (r_j τ̂_nj − r_i τ̂_ni)/d with τ̂_ni = ∫ (x_j − x) dt and
                 # τ̂_nj = ∫ (x_i − x) dt; with I = ∫ (x − x_i) dt this is
                 # ((r_i − r_j) I − r_i d Δt u)/d
                 dd, rj = f[16], f[17]

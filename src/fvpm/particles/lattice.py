@@ -11,7 +11,7 @@ def cubic_lattice(n: int, spacing: float = 1.0, ratio: float = 1.0, jitter: floa
 
     jitter: each coordinate moved by a uniform random amount in ±jitter·spacing (seeded, so the
     same arguments give the same particles). Particles are ordered x-major (index = (x·n + y)·n
-    + z). A lattice is fully covered (no holes between balls) only for ratio ≥ √3/2 (NOTES §8).
+    + z). A lattice is fully covered (no holes between balls) only for ratio ≥ √3/2 (docs/method.md §8).
     """
     if n < 1:
         raise ValueError(f"n: must be >= 1, got {n}")

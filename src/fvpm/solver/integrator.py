@@ -20,7 +20,7 @@ Where the geometry is evaluated (``numerics.geometry_update``):
   make the flux integral over the step a midpoint rule in time, second order. The density of
   a stage at time t uses the geometric volume continued to t,
   V_i(t) = V_i(x*) + (t − t*) V̇_i, with V̇_i of eq 4 at x* (exactly the time derivative of the
-  geometric V_i, NOTES §3 item 5), so the density follows the exact volume to O(Δt²) and does
+  geometric V_i, docs/method.md §3 item 5), so the density follows the exact volume to O(Δt²) and does
   not drift. Mass and momentum stay conserved to round-off: the fluxes are antisymmetric
   whatever geometry they use. With particle shifting (numerics.ale > 0) the prediction uses
   the fluid velocity only.
@@ -150,7 +150,7 @@ class Model:
 
     # -- time step ----------------------------------------------------------------------------
     def time_step(self, state: State, ev: Evaluation) -> float:
-        """Stable Δt (NOTES §8): acoustic CFL·h/(c + |C|), viscous factor·h²ρ/μ, capillary
+        """Stable Δt (docs/method.md §8): acoustic CFL·h/(c + |C|), viscous factor·h²ρ/μ, capillary
         factor·√(ρ h³/(2π γ)), with h_i = V_i^(1/3) the particle size."""
         f, nm = self.config.fluid, self.config.numerics
         h = np.cbrt(ev.volume)

@@ -8,7 +8,7 @@ interface normal velocity w = ẋ_ij·n with ẋ_ij of eq 6, i.e. w = (ẋ_j·Γ
     d V_i/dt     =   Σ_j (ẋ_j·Γ_ij − ẋ_i·Γ_ji) + ẋ_i·B_i                    (eq 4 with eq 6)
 
 F is the inviscid flux through the moving interface (``fvpm.fluxes.riemann``), s_ij the
-Newtonian deviatoric stress at the interface. Free surface (NOTES §8): zero gauge pressure and
+Newtonian deviatoric stress at the interface. Free surface (docs/method.md §8): zero gauge pressure and
 a boundary moving with the fluid, so the boundary term of eq 3 carries nothing; the pressure of
 a surface particle acts through Σ_j Δ_ij = −B_i.
 

@@ -16,7 +16,7 @@ class State:
     mass:      (N,) [kg] m_i = ρ_i V_i, exchanged through Δ_ij only (eq 3, first row).
     momentum:  (N, 3) [kg m/s] m_i C_i.
     volume:    (N,) [m³] V_i integrated by eq 4 (a check: the scheme uses the geometric V_i of
-               eq 12, which eq 4 reproduces to the time-integration error, NOTES §3 item 5).
+               eq 12, which eq 4 reproduces to the time-integration error, docs/method.md §3 item 5).
     t: time [s].
     ids:       (N,) int64 the index each particle had in the initial state. The solver keeps
                the particles in spatial order (neighbours close in memory) and permutes them

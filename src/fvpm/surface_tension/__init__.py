@@ -1,4 +1,4 @@
-"""Surface tension from the exact free-surface area (paper §IV, eq 22–29, NOTES §6)."""
+"""Surface tension from the exact free-surface area (paper §IV, eq 22–29, docs/method.md §6)."""
 
 from fvpm.surface_tension.area import free_surface_area, free_surface_area_gradient
 from fvpm.surface_tension.forces import correction_factor, surface_tension_flux

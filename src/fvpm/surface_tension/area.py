@@ -6,7 +6,7 @@ particle i is F_i = −γ ∂A_free/∂x_i (eq 25). The gradient is evaluated ar
 of the circle S_i ∩ S_j that separates exposed surface of S_i from exposed surface of S_j
 contributes (r_j τ̂_nj − r_i τ̂_ni)/d_ij, with τ̂_ni = ∫ (x_j − x(t)) dt and
 τ̂_nj = ∫ (x_i − x(t)) dt, t the angle around the circle's axis (eq 27–28; eq 26 carries a stray
-factor γ, NOTES §6). The integrals are closed forms of the arc end points, computed in the
+factor γ, docs/method.md §6). The integrals are closed forms of the arc end points, computed in the
 geometry kernel (:mod:`fvpm.geometry.sphere`) from the same arcs as the areas, so the
 gradient is exact to round-off and each arc's contribution is applied with opposite signs to
 the two particles (Σ_i ∂A/∂x_i = 0: momentum is conserved).
