@@ -33,7 +33,7 @@ QUICK = {
 def _rows(case, res):
     """(label, value) rows of one case's summary results."""
     if case == "taylor-green":
-        rows = [(f"decay-rate error n={r['resolution']}", r["decay_rate_error"])
+        rows = [(f"decay-rate error n={r['n']}", r["decay_rate_error"])
                 for r in res["resolutions"]]
         rows += [(f"observed order {k + 1}", o) for k, o in enumerate(res["observed_orders"])]
         return rows

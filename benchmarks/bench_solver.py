@@ -10,8 +10,9 @@ fluxes, gathering), the surface-tension pair force of eq 29 (with --surface-tens
 exact ∂A_free/∂x_i it uses is accumulated inside the geometry kernel and is part of
 "geometry"), integration (Runge–Kutta updates) and the rest. The last column is the step
 cost over the cost of one geometry evaluation of the same state (neighbours + geometry +
-assembly, timed alone, best of three): the target of the speed issue is ≤ 1.3 with one
-geometry per step. The machine is shared and noisy: compare numbers only within one run.
+assembly, timed alone, best of three), and over the geometry evaluations inside the steps
+themselves (the same work, timed in the same seconds, so less exposed to the noise of a
+shared machine); with one geometry per step the speed issue's target is ≤ 1.3. The machine is shared and noisy: compare numbers only within one run.
 
 Run:  python benchmarks/bench_solver.py [--n 16] [--steps 5] [--order 2] [--flux ausm+up]
                                         [--surface-tension 0.072]
@@ -31,6 +32,7 @@ from fvpm.options import FLUXES, GEOMETRY_UPDATES
 from fvpm.particles import cubic_lattice
 from fvpm.solver import Model
 
+GEOMETRY_PARTS = ("neighbours", "geometry", "assembly")
 PARTS = ("sort", "neighbours", "geometry", "assembly", "fluxes", "surface_tension",
          "integration")
 
@@ -97,6 +99,9 @@ def main(argv=None):
                                             for u in GEOMETRY_UPDATES))
     print(f"{'step / geometry':<22}" + "".join(
         f"{results[u][0] / args.steps / results[u][2]:>14.2f}" for u in GEOMETRY_UPDATES))
+    print(f"{'step / its geometry':<22}" + "".join(
+        f"{results[u][0] / sum(results[u][1].get(k, 0.0) for k in GEOMETRY_PARTS):>14.2f}"
+        for u in GEOMETRY_UPDATES))
     print(f"{'particle-steps / s':<22}" + "".join(f"{ps / results[u][0]:>14,.0f}"
                                                   for u in GEOMETRY_UPDATES))
     return 0
