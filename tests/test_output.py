@@ -17,10 +17,11 @@ import pytest
 
 from fvpm.output import Progress, RunOutput, write_pvd, write_vtp
 from fvpm.output import vtk as vtk_mod
+from fvpm.run_control import RunInterrupted
 
 HEADER = ("t,step,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,volume,"
           "free_surface_area,max_speed,p_min,p_max")
-DTYPES = {"Float64": "<f8", "Int64": "<i8"}
+DTYPES = {"Float64": "<f8", "Int64": "<i8", "UInt64": "<u8", "UInt8": "u1"}
 
 
 # --------------------------------------------------------------------------- helpers
@@ -63,7 +64,8 @@ def sample(n=7, seed=1):
     rng = np.random.default_rng(seed)
     pos = rng.normal(size=(n, 3))
     pd = {"pressure": rng.normal(size=n), "velocity": rng.normal(size=(n, 3)),
-          "id": np.arange(n)}
+          "id": np.arange(n), "cell": rng.integers(-5, 5, size=(n, 3), dtype=np.int32),
+          "free_surface": rng.random(n) < 0.5, "count": np.arange(n, dtype=np.uint16)}
     pd["pressure"][2] = np.nan
     pd["velocity"][3, 1] = np.inf
     return pos, pd
@@ -93,8 +95,14 @@ def test_vtp_round_trip_exact(tmp_path, binary):
     np.testing.assert_array_equal(got["points"], pos)
     np.testing.assert_array_equal(got["point_data"]["pressure"], pd["pressure"])
     np.testing.assert_array_equal(got["point_data"]["velocity"], pd["velocity"])
-    assert got["point_data"]["id"].dtype == np.float64
-    np.testing.assert_array_equal(got["point_data"]["id"], np.arange(7.0))
+    assert got["point_data"]["id"].dtype == np.int64
+    np.testing.assert_array_equal(got["point_data"]["id"], np.arange(7))
+    assert got["point_data"]["cell"].dtype == np.int64 and got["point_data"]["cell"].shape == (7, 3)
+    np.testing.assert_array_equal(got["point_data"]["cell"], pd["cell"])
+    assert got["point_data"]["free_surface"].dtype == np.uint8
+    np.testing.assert_array_equal(got["point_data"]["free_surface"], pd["free_surface"])
+    assert got["point_data"]["count"].dtype == np.uint64
+    np.testing.assert_array_equal(got["point_data"]["count"], pd["count"])
     assert got["field_data"]["TimeValue"].tolist() == [0.1 + 0.2]
     assert got["field_data"]["energy"].tolist() == [1.0 / 3.0]
     np.testing.assert_array_equal(got["verts"]["connectivity"], np.arange(7))
@@ -172,7 +180,8 @@ def test_vtp_with_vtk_reader(tmp_path, binary):
 
     pos, pd = sample()
     if not binary:  # VTK's ASCII parser does not accept nan/inf tokens
-        pd = {k: np.nan_to_num(v, nan=0.0, posinf=1.0) for k, v in pd.items()}
+        pd = {k: np.nan_to_num(v, nan=0.0, posinf=1.0) if v.dtype.kind == "f" else v
+              for k, v in pd.items()}
     path = write_vtp(tmp_path / "a.vtp", pos, pd, time=1.5, binary=binary)
     reader = vtk.vtkXMLPolyDataReader()
     reader.SetFileName(str(path))
@@ -180,10 +189,36 @@ def test_vtp_with_vtk_reader(tmp_path, binary):
     poly = reader.GetOutput()
     assert poly.GetNumberOfPoints() == 7 and poly.GetNumberOfVerts() == 7
     np.testing.assert_array_equal(vtk_to_numpy(poly.GetPoints().GetData()), pos)
+    kinds = {"pressure": "f", "velocity": "f", "id": "i", "cell": "i", "free_surface": "u",
+             "count": "u"}
     for name in pd:
-        np.testing.assert_array_equal(vtk_to_numpy(poly.GetPointData().GetArray(name)),
-                                      pd[name])
+        got = vtk_to_numpy(poly.GetPointData().GetArray(name))
+        assert got.dtype.kind == kinds[name], name
+        np.testing.assert_array_equal(got, pd[name])
     assert vtk_to_numpy(poly.GetFieldData().GetArray("TimeValue")).tolist() == [1.5]
+
+
+def test_pvd_series_with_vtk_reader(tmp_path):
+    """A RunOutput's particles.pvd lists its snapshots with their times (parsed as XML: the
+    vtk wheel has no vtkPVDReader), and each listed file opens in vtkXMLPolyDataReader."""
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    pos, pd = sample()
+    with RunOutput(tmp_path, "case", {}) as out:
+        for step, t in ((0, 0.0), (10, 2.5e-3), (20, 5e-3)):
+            out.snapshot(step, t, pos + t, pd)
+        out.summary({})
+    entries = ET.parse(tmp_path / "particles.pvd").getroot().findall("Collection/DataSet")
+    assert [float(e.get("timestep")) for e in entries] == [0.0, 2.5e-3, 5e-3]
+    for e in entries:
+        reader = vtk.vtkXMLPolyDataReader()
+        reader.SetFileName(str(tmp_path / e.get("file")))
+        reader.Update()
+        poly = reader.GetOutput()
+        t = float(e.get("timestep"))
+        np.testing.assert_array_equal(vtk_to_numpy(poly.GetPoints().GetData()), pos + t)
+        assert vtk_to_numpy(poly.GetFieldData().GetArray("TimeValue")).tolist() == [t]
 
 
 # --------------------------------------------------------------------------- diagnostics
@@ -245,8 +280,9 @@ def test_summary_content_nan_and_numpy(tmp_path):
     text = (tmp_path / "summary.json").read_text()
     assert "NaN" not in text and "Infinity" not in text
     doc = json.loads(text)
-    assert list(doc) == ["case", "status", "inputs", "results", "references", "fvpm_version",
-                         "started", "finished", "wall_time_s"]
+    assert list(doc) == ["case", "status", "inputs", "results", "references", "warnings",
+                         "fvpm_version", "started", "finished", "wall_time_s"]
+    assert doc["warnings"] == []
     assert doc["case"] == "dam_break" and doc["status"] == "completed"
     assert doc["inputs"] == {"dx": 0.01, "n": 3, "box": [1.0, 2.0],
                              "nested": {"flag": True, "path": str(tmp_path)}}
@@ -341,7 +377,7 @@ def test_snapshots_and_pvd(tmp_path):
     assert got["field_data"]["TimeValue"].tolist() == [1.25e-3]
     assert not leftovers(tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "diagnostics.csv", "particles.pvd", "snapshots", "summary.json"]
+        "diagnostics.csv", "particles.pvd", "run.log", "snapshots", "summary.json"]
 
 
 # --------------------------------------------------------------------------- progress
@@ -377,6 +413,22 @@ def test_progress_rate_limited_and_format(caplog):
     assert all(r.levelno == logging.INFO for r in caplog.records)
 
 
+def test_progress_particle_steps_per_second(caplog):
+    clock = FakeClock()
+    log = logging.getLogger("test_progress")
+    prog = Progress(1.0, every_s=1.0, logger=log, clock=clock, particles=250)
+    with caplog.at_level(logging.INFO, logger="test_progress"):
+        prog.update(0.0, 0, 1e-3)
+        clock.now += 4.0
+        prog.update(0.5, 40, 1e-3)
+    (line,) = [r.getMessage() for r in caplog.records]
+    assert line == ("t = 5.000e-01 / 1.000e+00 s (50.0 %), step 40, dt 1.0e-03 s, "
+                    "10.0 steps/s, 2.50e+03 particle-steps/s, ETA 4 s")
+    assert "\r" not in line and "\n" not in line
+    with pytest.raises(ValueError):
+        Progress(1.0, particles=-1)
+
+
 def test_progress_validation():
     with pytest.raises(ValueError):
         Progress(0.0)
@@ -389,3 +441,66 @@ def test_ascii_non_finite_warns(tmp_path, caplog):
     with caplog.at_level(logging.WARNING, logger="fvpm.output.vtk"):
         write_vtp(tmp_path / "a.vtp", np.zeros((2, 3)), {"p": [1.0, math.nan]}, binary=False)
     assert "'p'" in caplog.text and "binary=True" in caplog.text
+
+
+# --------------------------------------------------------------------------- statuses, log file
+
+
+def test_run_log_has_the_records_and_handler_is_removed(tmp_path):
+    package = logging.getLogger("fvpm")
+    before = list(package.handlers), package.level
+    with RunOutput(tmp_path, "case", {}) as out:
+        logging.getLogger("fvpm.solver.driver").info("progress line %d", 7)
+        out.warn("Mach number 0.5 above 0.3")
+        out.warn("Mach number 0.5 above 0.3")
+        out.summary({})
+    logging.getLogger("fvpm.solver.driver").info("after the run")
+    text = (tmp_path / "run.log").read_text()
+    assert "INFO fvpm.solver.driver: progress line 7" in text
+    assert "WARNING fvpm.output.run_output: Mach number 0.5 above 0.3" in text
+    assert "after the run" not in text
+    assert (list(package.handlers), package.level) == before
+    assert json.loads((tmp_path / "summary.json").read_text())["warnings"] == [
+        "Mach number 0.5 above 0.3"]
+
+
+def test_stopped_status_and_message(tmp_path):
+    with RunOutput(tmp_path, "case", {}) as out:
+        out.summary({"x": 1}, status="stopped", message="run.max_steps = 3 reached")
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["status"] == "stopped" and doc["message"] == "run.max_steps = 3 reached"
+
+
+@pytest.mark.parametrize("make", [
+    lambda: KeyboardInterrupt(),
+    lambda: RunInterrupted("SIGTERM", 1e-3, 12),
+])
+def test_interrupt_is_recorded_as_interrupted_without_traceback(tmp_path, make):
+    with pytest.raises(BaseException):
+        with RunOutput(tmp_path, "case", {}):
+            raise make()
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["status"] == "interrupted" and "error" not in doc
+    assert doc["message"] in ("interrupted (KeyboardInterrupt)",
+                              "SIGTERM received: stopped after step 12, t = 1.000000e-03 s")
+
+
+def test_numba_systemerror_over_keyboardinterrupt_counts_as_interrupt(tmp_path):
+    """What a Ctrl-C inside a numba kernel's return path raises: a SystemError whose context
+    is the KeyboardInterrupt."""
+    with pytest.raises(SystemError):
+        with RunOutput(tmp_path, "case", {}):
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt:
+                raise SystemError("CPUDispatcher(...) returned a result with an exception set")
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "interrupted"
+
+
+def test_failure_traceback_goes_to_run_log(tmp_path):
+    with pytest.raises(ZeroDivisionError):
+        with RunOutput(tmp_path, "case", {}):
+            1 / 0
+    text = (tmp_path / "run.log").read_text()
+    assert "run 'case' failed: ZeroDivisionError: division by zero" in text
+    assert "Traceback (most recent call last)" in text

@@ -1,13 +1,36 @@
-"""Command line: ``fvpm run``, ``fvpm geometry``, ``fvpm partition`` (the only module that prints)."""
+"""Command line: ``fvpm run``, ``fvpm geometry``, ``fvpm partition`` (the only module that prints).
+
+Every failure ends in one line on stderr and a non-zero exit status, never a traceback:
+2 for bad input (arguments, configuration, output folder), 1 for a run that failed (its
+traceback is in DIR/run.log and DIR/summary.json), 130 for a run stopped by Ctrl-C or SIGTERM.
+"""
 
 import argparse
 import logging
+import shutil
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 __all__ = ["main"]
+
+log = logging.getLogger("fvpm.cli")
+
+EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 1, 2, 130
+
+
+class _UsageError(Exception):
+    """Bad input found by the command line itself (exit status 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (argparse prints the whole usage block first)."""
+
+    def error(self, message):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def _lattice_args(p):
@@ -19,26 +42,48 @@ def _lattice_args(p):
     p.add_argument("--seed", type=int, default=0, help="seed of the jitter (default 0)")
 
 
+def _common_args(p, suppress: bool):
+    """-q, -v and --threads, accepted before or after the command (``fvpm -q run ...`` and
+    ``fvpm run ... -q``); the copies on the commands default to SUPPRESS so that they do not
+    reset a value given before the command."""
+    default = {"default": argparse.SUPPRESS} if suppress else {}
+    p.add_argument("-q", "--quiet", action="store_true", **default,
+                   help="print only warnings and errors")
+    p.add_argument("-v", "--verbose", action="store_true", **default,
+                   help="print debugging detail too (and tracebacks of failures)")
+    p.add_argument("--threads", type=int, metavar="N", **default,
+                   help="numba threads (default: all, NUMBA_NUM_THREADS)")
+
+
 def _parser():
-    p = argparse.ArgumentParser(prog="fvpm", description=(
+    from fvpm import __version__
+
+    p = _Parser(prog="fvpm", description=(
         "Finite Volume Particle Method on spherical top-hat kernels. "
         "Without a command, runs `fvpm geometry` on the default lattice."))
-    p.add_argument("-v", "--verbose", action="store_true", help="log progress")
-    sub = p.add_subparsers(dest="command")
+    p.add_argument("--version", action="version", version=f"fvpm {__version__}")
+    _common_args(p, suppress=False)
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("run", help="run a bundled case or a TOML case file")
-    r.add_argument("case", help="bundled case name (rotating-ball, taylor-green, free-drop) "
-                                "or a TOML file with [case] name = ...")
+    r.add_argument("case", help="bundled case name (see fvpm.cases.CASES: rotating-ball, "
+                                "taylor-green, free-drop, ...) or a TOML file with "
+                                "[case] name = ...")
     r.add_argument("--out", default=None, help="output folder (default runs/CASE)")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace an earlier run in --out (its files are removed first)")
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override one input, e.g. --set numerics.order=1 (repeatable)")
+    _common_args(r, suppress=True)
     g = sub.add_parser("geometry", help="exact geometry of a cubic lattice: statistics and checks")
     _lattice_args(g)
+    _common_args(g, suppress=True)
     q = sub.add_parser("partition", help="elementary surfaces of one sphere, as a table and PNG")
     _lattice_args(q)
     q.set_defaults(n=3)
     q.add_argument("--particle", type=int, default=None,
                    help="index of the sphere (default: the one nearest the lattice centre)")
     q.add_argument("--png", default="partition.png", help="picture to write (default partition.png)")
+    _common_args(q, suppress=True)
     return p
 
 
@@ -93,18 +138,64 @@ def _partition(args) -> int:
     return 0
 
 
-def _run(args) -> int:
-    from pathlib import Path
+def _output_folder(text: str | None, case: str, overwrite: bool) -> Path:
+    """The run's output folder, created and checked writable. A folder holding an earlier
+    run (its summary.json) is refused unless ``overwrite``; then everything in it is removed
+    first, so that no file of the old run is mixed into the new one."""
+    if text is not None and not text.strip():
+        raise _UsageError("--out is empty: give a folder, e.g. --out runs/mine")
+    out = Path(text) if text is not None else Path("runs") / case
+    if out.exists() and not out.is_dir():
+        raise _UsageError(f"--out {out}: exists and is not a folder")
+    if (out / "summary.json").exists():
+        if not overwrite:
+            raise _UsageError(f"--out {out}: holds an earlier run (summary.json); choose "
+                              "another folder or give --overwrite to replace it")
+        try:
+            for child in out.iterdir():
+                if child.is_dir() and not child.is_symlink():
+                    shutil.rmtree(child)
+                else:
+                    child.unlink()
+        except OSError as exc:
+            raise _UsageError(f"--out {out}: cannot remove the earlier run "
+                              f"({exc.strerror or exc})") from None
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        raise _UsageError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
+    return out
 
+
+def _run(args) -> int:
     from fvpm.cases import load_case_config, run_case
+    from fvpm.compile_cache import kernels_cached
+    from fvpm.run_control import StopRequest
 
     config = load_case_config(args.case, args.overrides)
-    out = Path(args.out) if args.out else Path("runs") / config.case
-    print(f"fvpm run {config.case}: output in {out}")
-    summary = run_case(args.case, out, args.overrides)
-    _print_results(summary.get("results", {}), summary.get("references", {}))
-    print(f"wrote {out / 'summary.json'}, {out / 'diagnostics.csv'}, {out / 'particles.pvd'}")
+    out = _output_folder(args.out, config.case, args.overwrite)
+    args.out_folder = out
+    log.info("fvpm run %s: output in %s", config.case, out)
+    if not kernels_cached():
+        log.info("compiling numba kernels (first run only, about a minute on 2 cores)...")
+    with StopRequest():
+        summary = run_case(args.case, out, args.overrides)
+    if not args.quiet:
+        _print_results(summary.get("results", {}), summary.get("references", {}))
+    status = _status(out)
+    log.info("wrote %s, %s, %s (status %s)", out / "summary.json", out / "diagnostics.csv",
+             out / "particles.pvd", status)
     return 0
+
+
+def _status(out: Path) -> str:
+    import json
+    try:
+        return json.loads((out / "summary.json").read_text(encoding="utf-8"))["status"]
+    except (OSError, ValueError, KeyError):
+        return "unknown"
 
 
 def _print_results(results, references, indent="  "):
@@ -131,19 +222,89 @@ def _fmt(v):
     return str(v)
 
 
+class _ConsoleFormatter(logging.Formatter):
+    """``HH:MM:SS message`` for information, ``HH:MM:SS warning: message`` above it: plain
+    lines (no carriage returns) that read well in a terminal and in a CI log."""
+
+    def format(self, record):
+        stamp = time.strftime("%H:%M:%S", time.localtime(record.created))
+        level = "" if record.levelno <= logging.INFO else f"{record.levelname.lower()}: "
+        return f"{stamp} {level}{record.getMessage()}"
+
+
+def _console_logging(args) -> tuple[logging.Handler, int]:
+    """Console handler on the ``fvpm`` logger: WARNING with -q, DEBUG with -v, else INFO for
+    ``run`` and WARNING for the commands that print their own results. The logger itself is
+    at INFO at least, so that run.log has the progress lines even with -q."""
+    if args.quiet:
+        level = logging.WARNING
+    elif args.verbose:
+        level = logging.DEBUG
+    else:
+        level = logging.INFO if args.command == "run" else logging.WARNING
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setLevel(level)
+    handler.setFormatter(_ConsoleFormatter())
+    handler.addFilter(lambda record: not getattr(record, "fvpm_file_only", False))
+    package = logging.getLogger("fvpm")
+    previous = package.level
+    package.setLevel(min(level, logging.INFO))
+    package.addHandler(handler)
+    return handler, previous
+
+
+def _set_threads(n) -> None:
+    if n is None:
+        return
+    import numba
+
+    limit = numba.config.NUMBA_NUM_THREADS
+    if not 1 <= n <= limit:
+        raise _UsageError(f"--threads {n}: must be between 1 and {limit} (NUMBA_NUM_THREADS)")
+    numba.set_num_threads(n)
+
+
+def _fail(args, exc: BaseException) -> int:
+    """The one line for an exception of a command, and its exit status."""
+    from fvpm.config import ConfigError
+    from fvpm.run_control import is_interrupt
+
+    if is_interrupt(exc):
+        text = str(exc) if str(exc) else "Ctrl-C"
+        print(f"fvpm: interrupted: {text}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    out = getattr(args, "out_folder", None)
+    if isinstance(exc, (_UsageError, ConfigError)) or (isinstance(exc, ValueError)
+                                                        and out is None):
+        print(f"fvpm {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if args.verbose:
+        log.error("traceback of the failure", exc_info=exc)
+    where = f" (traceback in {out / 'run.log'})" if out is not None else ""
+    print(f"fvpm {args.command}: failed: {type(exc).__name__}: {exc}{where}", file=sys.stderr)
+    return EXIT_FAILED
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose or args.command == "run"
-                        else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
-    command = args.command or "geometry"
     if args.command is None:
-        args = _parser().parse_args(["geometry"])
+        args = _parser().parse_args(["geometry", *(argv if argv is not None else sys.argv[1:])])
+    for name, default in (("quiet", False), ("verbose", False), ("threads", None),
+                          ("out_folder", None)):
+        if not hasattr(args, name):
+            setattr(args, name, default)
+    handler, previous = _console_logging(args)
     try:
-        return {"geometry": _geometry, "partition": _partition, "run": _run}[command](args)
-    except ValueError as exc:
-        print(f"fvpm: error: {exc}", file=sys.stderr)
-        return 2
+        _set_threads(args.threads)
+        return {"geometry": _geometry, "partition": _partition, "run": _run}[args.command](args)
+    except BaseException as exc:  # noqa: BLE001 - the CLI turns every failure into one line
+        if isinstance(exc, SystemExit):
+            raise
+        return _fail(args, exc)
+    finally:
+        package = logging.getLogger("fvpm")
+        package.removeHandler(handler)
+        package.setLevel(previous)
 
 
 if __name__ == "__main__":

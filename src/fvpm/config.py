@@ -14,7 +14,9 @@ looks anything up globally. ``Config.as_dict()`` is what every output file recor
 """
 
 import copy
+import difflib
 import math
+import re
 import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -23,7 +25,7 @@ from types import MappingProxyType
 from fvpm.options import FLUXES, GEOMETRY_UPDATES, INTEGRATORS, LIMITERS
 
 __all__ = ["Config", "FluidConfig", "NumericsConfig", "RunConfig", "ConfigError",
-           "build_config", "parse_override"]
+           "build_config", "parse_override", "to_toml"]
 
 
 class ConfigError(ValueError):
@@ -69,11 +71,13 @@ class NumericsConfig:
 @dataclass(frozen=True)
 class RunConfig:
     """t_end [s]; output_interval [s] between diagnostics rows; snapshot_interval [s] between
-    particle snapshots (0 = first and last only); max_steps: hard stop."""
+    particle snapshots (0 = first and last only); checkpoint_interval [s] of simulated time
+    between checkpoints (0 = only at the end); max_steps: hard stop."""
 
     t_end: float = 1.0
     output_interval: float = 0.01
     snapshot_interval: float = 0.1
+    checkpoint_interval: float = 0.0
     max_steps: int = 10_000_000
 
 
@@ -96,6 +100,10 @@ class Config:
             "numerics": asdict(self.numerics),
             "run": asdict(self.run),
         }
+
+    def as_toml(self) -> str:
+        """The resolved configuration as TOML text that ``fvpm run`` accepts unchanged."""
+        return to_toml(self.as_dict())
 
     def param(self, key: str):
         """A case parameter (validated by the case's defaults)."""
@@ -140,6 +148,7 @@ _RULES = {
         "t_end": (float, *_POSITIVE),
         "output_interval": (float, *_POSITIVE),
         "snapshot_interval": (float, *_NONNEG),
+        "checkpoint_interval": (float, *_NONNEG),
         "max_steps": (int, lambda v: v >= 1, ">= 1"),
     },
 }
@@ -182,17 +191,28 @@ def _coerce(source, key, value, kind):
     raise TypeError(kind)
 
 
+def _did_you_mean(word: str, candidates, prefix: str = "") -> str:
+    """' (did you mean 'x'?)' for the nearest candidate by difflib's ratio, or ''."""
+    close = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean {prefix + close[0]!r}?)" if close else ""
+
+
 def _merge(base: dict, update: dict, source: str, sources: dict, prefix=""):
     for key, value in update.items():
         name = f"{prefix}{key}"
         if isinstance(value, dict):
             if key not in base or not isinstance(base[key], dict):
-                raise ConfigError(f"{source}: unknown table [{name}]")
+                tables = [k for k in base if isinstance(base[k], dict)]
+                raise ConfigError(f"{source}: unknown table [{name}]"
+                                  + _did_you_mean(key, tables, prefix)
+                                  + f" (tables: {', '.join(sorted(tables))})")
             _merge(base[key], value, source, sources, prefix=f"{name}.")
         else:
             if key not in base or isinstance(base[key], dict):
-                known = ", ".join(sorted(k for k in base if not isinstance(base[k], dict)))
-                raise ConfigError(f"{source}: unknown key {name!r} (known: {known})")
+                keys = [k for k in base if not isinstance(base[k], dict)]
+                raise ConfigError(f"{source}: unknown key {name!r}"
+                                  + _did_you_mean(key, keys, prefix)
+                                  + f" (known: {', '.join(sorted(keys))})")
             base[key] = value
             sources[name] = source
 
@@ -209,6 +229,9 @@ def parse_override(text: str) -> dict:
     parts = key.split(".")
     if len(parts) != 2 or not all(parts):
         raise ConfigError(f"--set {text!r}: the key must be table.key, e.g. numerics.order")
+    if parts == ["case", "name"]:
+        raise ConfigError(f"--set {text!r}: the case is chosen by the positional argument "
+                          "(fvpm run CASE), not by case.name")
     return {parts[0]: {parts[1]: value}}
 
 
@@ -235,7 +258,7 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
                 data = tomllib.load(fh)
         except OSError as exc:
             raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
-        except tomllib.TOMLDecodeError as exc:
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise ConfigError(f"{path}: not valid TOML ({exc})") from None
         data.get("case", {}).pop("name", None)
         _merge(tree, data, str(path), sources)
@@ -261,3 +284,72 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
         run=RunConfig(**check("run", _RULES["run"])),
         source=str(file) if file is not None else "defaults",
     )
+
+
+# --------------------------------------------------------------------------- TOML output
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE_KEY.fullmatch(key) else _toml_string(key)
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string: backslash, quote and the control characters (U+0000–U+001F,
+    U+007F, which TOML forbids raw) escaped; everything else as is."""
+    out = []
+    for ch in text:
+        if ch in _TOML_ESCAPES:
+            out.append(_TOML_ESCAPES[ch])
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+_TOML_ESCAPES = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\t": "\\t", "\r": "\\r",
+                 "\b": "\\b", "\f": "\\f"}
+
+
+def _toml_value(value, where: str) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        text = repr(value)   # shortest round-trip form; TOML needs a '.' or an exponent
+        return text if any(c in text for c in ".eE") else text + ".0"
+    if isinstance(value, str):
+        return _toml_string(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v, f"{where}[{i}]") for i, v in enumerate(value)) + "]"
+    raise TypeError(f"{where}: cannot write {type(value).__name__} as TOML")
+
+
+def to_toml(tree: dict) -> str:
+    """TOML text of a nested dict of tables (str keys; values bool, int, float, str, lists of
+    them, or sub-tables). ``tomllib.loads(to_toml(d)) == d`` for every such ``d`` (floats
+    exactly: they are written with ``repr``). Why not a library: the standard library reads
+    TOML but does not write it, and the configuration needs only this subset."""
+    lines: list[str] = []
+
+    def table(name: str, body: dict) -> None:
+        plain = [(k, v) for k, v in body.items() if not isinstance(v, dict)]
+        subs = [(k, v) for k, v in body.items() if isinstance(v, dict)]
+        if name and (plain or not subs):
+            if lines:
+                lines.append("")
+            lines.append(f"[{name}]")
+        for k, v in plain:
+            lines.append(f"{_toml_key(str(k))} = {_toml_value(v, f'{name}.{k}' if name else k)}")
+        for k, v in subs:
+            table(f"{name}.{_toml_key(str(k))}" if name else _toml_key(str(k)), v)
+
+    table("", tree)
+    return "\n".join(lines) + "\n"

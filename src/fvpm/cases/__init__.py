@@ -12,7 +12,7 @@ from fvpm.cases import (
     static_drop,
     taylor_green,
 )
-from fvpm.config import Config, ConfigError, build_config
+from fvpm.config import Config, ConfigError, _did_you_mean, build_config
 
 __all__ = ["CASES", "load_case_config", "run_case"]
 
@@ -32,14 +32,15 @@ def load_case_config(case_or_file: str, overrides=()) -> Config:
                 name = tomllib.load(fh).get("case", {}).get("name")
         except OSError as exc:
             raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
-        except tomllib.TOMLDecodeError as exc:
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise ConfigError(f"{path}: not valid TOML ({exc})") from None
         if name not in CASES:
-            raise ConfigError(f"{path}: case.name = {name!r}: must be one of {sorted(CASES)}")
+            raise ConfigError(f"{path}: case.name = {name!r}: must be one of {sorted(CASES)}"
+                              + _did_you_mean(str(name), CASES))
         file = path
     else:
         raise ConfigError(f"case {case_or_file!r}: not a bundled case ({', '.join(sorted(CASES))}) "
-                          "nor a TOML file")
+                          "nor a TOML file" + _did_you_mean(case_or_file, CASES))
     mod = CASES[name]
     defaults = {k: v[0] for k, v in mod.PARAMS.items()}
     rules = {k: v[1:] for k, v in mod.PARAMS.items()}

@@ -7,8 +7,9 @@ import numpy as np
 from fvpm.domain import Domain
 from fvpm.geometry import compute_geometry
 from fvpm.output import RunOutput
-from fvpm.solver import Model, State, simulate
-from fvpm.solver.driver import EXTRA_COLUMNS
+from fvpm.run_control import RunInterrupted, stop_requested
+from fvpm.solver import Model, State, diagnostics_row, simulate
+from fvpm.solver.driver import EXTRA_COLUMNS, snapshot_fields
 
 __all__ = ["fluid_state", "run_with_output", "conservation_results", "drop_measurements",
            "rewrite_summary", "with_correction", "CsvLog"]
@@ -54,16 +55,41 @@ def run_with_output(config, out_dir, state, analyse, domain=None, dt_fixed=None,
     reference_spacing: d_ref of the surface-tension correction (the initial spacing).
     on_step(state, evaluation, step): called after every step (case measurements; see
     :func:`fvpm.solver.simulate` for what the evaluation holds).
-    On an exception the RunOutput records status "failed" with the error, and re-raises.
+    On an exception the RunOutput records status "failed" with the error, and re-raises;
+    a SIGINT/SIGTERM under fvpm.run_control.StopRequest ends the run after the current step
+    (RunInterrupted, status "interrupted"). A run that ends before t_end (run.max_steps) is
+    "stopped": its last state gets a diagnostics row and a snapshot, and the results are
+    taken from it.
     """
     model = Model(config, domain=domain, reference_spacing=reference_spacing)
+    last = {"step": 0, "t": state.t, "t_before": state.t}
+
+    def step_done(s, ev, step):
+        if on_step is not None:
+            on_step(s, ev, step)
+        last.update(step=step, t_before=last["t"], t=s.t)
+        signal_name = stop_requested()
+        if signal_name is not None:
+            raise RunInterrupted(signal_name, s.t, step)
+
     with RunOutput(out_dir, name or config.case, config.as_dict(),
                    extra_columns=EXTRA_COLUMNS) as out:
-        final, ev, rows = simulate(model, state, out, dt_fixed=dt_fixed, on_step=on_step)
+        final, ev, rows = simulate(model, state, out, dt_fixed=dt_fixed, on_step=step_done)
+        status, message = "completed", None
+        if final.t < config.run.t_end * (1.0 - 1e-12):
+            status = "stopped"
+            message = (f"stopped at run.max_steps = {config.run.max_steps} (t = {final.t:.6e} s "
+                       f"of t_end = {config.run.t_end:.6e} s); results are from this last state")
+            log.warning("%s", message)
+            if rows[-1]["step"] != last["step"]:
+                row = diagnostics_row(final, ev, last["step"], last["t"] - last["t_before"])
+                rows.append(row)
+                out.diagnostics(row)
+                out.snapshot(last["step"], final.t, final.positions, snapshot_fields(final, ev))
         results, references = analyse(final, ev, rows, model)
-        out.summary(results, references)
-    return {"case": name or config.case, "results": results, "references": references,
-            "rows": rows, "final": final, "evaluation": ev}
+        out.summary(results, references, status=status, message=message)
+    return {"case": name or config.case, "status": status, "results": results,
+            "references": references, "rows": rows, "final": final, "evaluation": ev}
 
 
 def drop_measurements(state, ev, gamma) -> dict:

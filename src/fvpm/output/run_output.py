@@ -5,12 +5,19 @@ Layout of ``out_dir``::
     diagnostics.csv            one row per diagnostics() call, flushed after every row
     snapshots/particles_{step:07d}.vtp
     particles.pvd              time series of all snapshots so far (open this in ParaView)
-    summary.json               status, inputs, results, references, version, timing
+    summary.json               status, inputs, results, references, warnings, version, timing
+    run.log                    the log records of the run (fvpm's loggers, INFO and up)
 
 ``summary.json`` is written (atomically) when the run starts with status ``"running"``, so a
 run killed hard still leaves its inputs and a status that says it never finished; it is
-rewritten by :meth:`RunOutput.summary` and, in a ``with`` block, on exit (``"failed"`` with
-the error on an exception, ``"incomplete"`` if ``summary()`` was never called).
+rewritten by :meth:`RunOutput.summary` and, in a ``with`` block, on exit. Statuses:
+
+* ``"completed"``: reached the end time; ``"stopped"``: ended early on purpose (e.g. at
+  ``run.max_steps``), with results from the last state and a ``message`` saying why;
+* ``"interrupted"``: SIGINT/SIGTERM (:mod:`fvpm.run_control`), with the message;
+* ``"failed"``: an exception, with its type, message and traceback under ``error``;
+* ``"incomplete"``: the ``with`` block ended without ``summary()``;
+* ``"running"``: the process was killed (SIGKILL, power loss) before any of the above.
 """
 
 from __future__ import annotations
@@ -31,10 +38,19 @@ from pathlib import Path
 import numpy as np
 
 from fvpm.output.vtk import atomic_write, write_pvd, write_vtp
+from fvpm.run_control import is_interrupt
 
-__all__ = ["RunOutput", "Progress", "DIAGNOSTICS_COLUMNS", "to_jsonable"]
+__all__ = ["RunOutput", "Progress", "DIAGNOSTICS_COLUMNS", "to_jsonable", "FILE_ONLY",
+           "LOG_NAME"]
 
 logger = logging.getLogger(__name__)
+
+#: ``extra=`` of log records meant for run.log only (tracebacks): the CLI's console handler
+#: drops records that carry this attribute.
+FILE_ONLY = {"fvpm_file_only": True}
+#: Name of the log file in the output folder.
+LOG_NAME = "run.log"
+_LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
 
 #: Required columns of diagnostics.csv, in order (extra columns follow them).
 DIAGNOSTICS_COLUMNS = ("t", "step", "dt", "mass", "momentum_x", "momentum_y", "momentum_z",
@@ -131,13 +147,17 @@ class RunOutput:
     inputs : the resolved configuration (nested dict of JSON-able values); copied now.
     extra_columns : diagnostics columns after the required :data:`DIAGNOSTICS_COLUMNS`.
     binary_vtk : write snapshots as base64 binary (True) or ASCII (False).
+    log_file : copy the records of the ``fvpm`` loggers into ``out_dir/run.log`` while the
+        RunOutput is open (if ``fvpm``'s level is unset it is set to INFO meanwhile, so the
+        file has the progress lines even where nothing is printed).
 
     Use as a context manager so that an exception (or a missing ``summary()`` call) is still
-    recorded in summary.json; :meth:`close` closes the diagnostics file.
+    recorded in summary.json; :meth:`close` closes the diagnostics and log files.
     """
 
     def __init__(self, out_dir: str | os.PathLike, case_name: str, inputs: Mapping, *,
-                 extra_columns: tuple[str, ...] = (), binary_vtk: bool = True):
+                 extra_columns: tuple[str, ...] = (), binary_vtk: bool = True,
+                 log_file: bool = True):
         self.out_dir = Path(out_dir)
         self.case_name = str(case_name)
         self.inputs = to_jsonable(dict(inputs))
@@ -148,21 +168,53 @@ class RunOutput:
         self._snapshots: dict[int, tuple[float, str]] = {}
         self._summary_written = False
         self._last: dict = {"results": {}, "references": {}}
+        self.warnings: list[str] = []
+        self._log_handler: logging.Handler | None = None
+        self._log_level: int | None = None
 
-        self.out_dir.mkdir(parents=True, exist_ok=True)
-        self._clear_previous_run()
-        (self.out_dir / _SNAPSHOT_DIR).mkdir(exist_ok=True)
         self.diagnostics_path = self.out_dir / "diagnostics.csv"
         self.summary_path = self.out_dir / "summary.json"
         self.pvd_path = self.out_dir / "particles.pvd"
-        self._csv_file = open(self.diagnostics_path, "w", newline="", encoding="utf-8")
-        self._csv = csv.writer(self._csv_file, lineterminator="\n")
-        self._csv.writerow(self.columns)
-        self._csv_file.flush()
-        self._write_summary("running", finished=None)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        if log_file:
+            self._open_log()
+        try:
+            self._clear_previous_run()
+            (self.out_dir / _SNAPSHOT_DIR).mkdir(exist_ok=True)
+            self._csv_file = open(self.diagnostics_path, "w", newline="", encoding="utf-8")
+            self._csv = csv.writer(self._csv_file, lineterminator="\n")
+            self._csv.writerow(self.columns)
+            self._csv_file.flush()
+            self._write_summary("running", finished=None)
+        except BaseException:
+            if hasattr(self, "_csv_file"):
+                self._csv_file.close()
+            self._close_log()
+            raise
         logger.info("run %r: writing output to %s", self.case_name, self.out_dir)
 
     # ---------------------------------------------------------------- setup
+
+    def _open_log(self) -> None:
+        handler = logging.FileHandler(self.out_dir / LOG_NAME, mode="w", encoding="utf-8")
+        handler.setFormatter(logging.Formatter(_LOG_FORMAT))
+        package = logging.getLogger("fvpm")
+        if package.level == logging.NOTSET:
+            self._log_level = package.level
+            package.setLevel(logging.INFO)
+        package.addHandler(handler)
+        self._log_handler = handler
+
+    def _close_log(self) -> None:
+        if self._log_handler is None:
+            return
+        package = logging.getLogger("fvpm")
+        package.removeHandler(self._log_handler)
+        self._log_handler.close()
+        self._log_handler = None
+        if self._log_level is not None:
+            package.setLevel(self._log_level)
+            self._log_level = None
 
     @staticmethod
     def _check_extra(extra_columns) -> tuple[str, ...]:
@@ -230,28 +282,39 @@ class RunOutput:
 
     # ---------------------------------------------------------------- summary
 
+    def warn(self, message: str) -> None:
+        """Log a warning and keep it for summary.json's ``warnings`` list (each text once)."""
+        message = str(message)
+        logger.warning("%s", message)
+        if message not in self.warnings:
+            self.warnings.append(message)
+
     def summary(self, results: Mapping, references: Mapping | None = None,
-                status: str = "completed") -> Path:
+                status: str = "completed", message: str | None = None) -> Path:
         """Write summary.json atomically and return its path.
 
-        Content: ``case, status, inputs, results, references, fvpm_version, started,
-        finished, wall_time_s`` (ISO-8601 local times with offset). numpy scalars and arrays
-        are converted to Python numbers and lists; **NaN and ±inf are written as ``null``**
-        so the file is strict JSON. ``TypeError`` if something is not JSON-able.
+        Content: ``case, status, inputs, results, references, warnings, fvpm_version,
+        started, finished, wall_time_s`` (ISO-8601 local times with offset), and ``message``
+        when given (why a run "stopped"). numpy scalars and arrays are converted to Python
+        numbers and lists; **NaN and ±inf are written as ``null``** so the file is strict
+        JSON. ``TypeError`` if something is not JSON-able.
         """
         self._last = {"results": to_jsonable(dict(results), "$.results"),
                       "references": to_jsonable(dict(references or {}), "$.references")}
-        path = self._write_summary(str(status))
+        path = self._write_summary(str(status), message=message)
         self._summary_written = True
         return path
 
     def _write_summary(self, status: str, error: dict | None = None,
-                       finished: str | None | bool = True) -> Path:
+                       finished: str | None | bool = True, message: str | None = None) -> Path:
         doc = {"case": self.case_name, "status": status, "inputs": self.inputs,
                "results": self._last["results"], "references": self._last["references"],
+               "warnings": list(self.warnings),
                "fvpm_version": _fvpm_version(), "started": self.started,
                "finished": _now_iso() if finished is True else finished,
                "wall_time_s": time.perf_counter() - self._t0}
+        if message is not None:
+            doc["message"] = str(message)
         if error is not None:
             doc["error"] = error
         text = json.dumps(doc, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
@@ -260,20 +323,26 @@ class RunOutput:
     # ---------------------------------------------------------------- lifetime
 
     def close(self) -> None:
-        """Close diagnostics.csv (idempotent)."""
+        """Close diagnostics.csv and run.log (idempotent)."""
         if not self._csv_file.closed:
             self._csv_file.close()
+        self._close_log()
 
     def __enter__(self) -> "RunOutput":
         return self
 
     def __exit__(self, exc_type, exc, tb) -> bool:
         try:
-            if exc is not None:
-                error = {"type": exc_type.__name__, "message": str(exc),
-                         "traceback": "".join(traceback.format_exception(exc_type, exc, tb))}
+            if exc is not None and is_interrupt(exc):
+                text = str(exc) if str(exc) else "interrupted (KeyboardInterrupt)"
+                self._write_summary("interrupted", message=text)
+                logger.warning("run %r interrupted: %s", self.case_name, text)
+            elif exc is not None:
+                trace = "".join(traceback.format_exception(exc_type, exc, tb))
+                error = {"type": exc_type.__name__, "message": str(exc), "traceback": trace}
                 self._write_summary("failed", error=error)
                 logger.error("run %r failed: %s: %s", self.case_name, exc_type.__name__, exc)
+                logger.error("%s", trace.rstrip(), extra=FILE_ONLY)
             elif not self._summary_written:
                 self._write_summary("incomplete")
                 logger.warning("run %r ended without summary(); status 'incomplete'",
@@ -307,18 +376,25 @@ class Progress:
 
     ``update(t, step, dt)`` logs at INFO at most once every ``every_s`` wall seconds (the
     first call only starts the clock; the first line comes ``every_s`` after it), e.g.
-    ``t = 1.234e-03 / 5.000e-03 s (24.7 %), step 1200, dt 1.0e-06 s, 3.2 steps/s, ETA 12 s``.
+    ``t = 1.234e-03 / 5.000e-03 s (24.7 %), step 1200, dt 1.0e-06 s, 3.2 steps/s,
+    8.0e+02 particle-steps/s, ETA 12 s`` (particle-steps/s only when ``particles`` is given).
+    Each line is one plain log record (no carriage returns), so a CI log stays readable.
     Steps/s and ETA use the interval since the previous line (so they follow changes of dt).
     ``clock`` (monotonic seconds) can be replaced in tests.
     """
 
     def __init__(self, total_time: float, every_s: float = 2.0,
-                 logger: logging.Logger | None = None, clock=time.monotonic):
+                 logger: logging.Logger | None = None, clock=time.monotonic,
+                 particles: int | None = None):
         total_time = float(total_time)
         if not (math.isfinite(total_time) and total_time > 0):
             raise ValueError(f"total_time must be finite and > 0, got {total_time!r}")
         if not every_s >= 0:
             raise ValueError(f"every_s must be >= 0, got {every_s!r}")
+        if particles is not None and not (isinstance(particles, (int, np.integer))
+                                          and particles >= 0):
+            raise ValueError(f"particles must be an integer >= 0, got {particles!r}")
+        self.particles = None if particles is None else int(particles)
         self.total_time = total_time
         self.every_s = float(every_s)
         self.logger = logger if logger is not None else logging.getLogger(__name__)
@@ -347,7 +423,10 @@ class Progress:
         sim_rate = (t - self._last_t) / elapsed if elapsed > 0 else float("nan")
         eta = (self.total_time - t) / sim_rate if sim_rate > 0 else float("nan")
         line = (f"t = {t:.3e} / {self.total_time:.3e} s ({100.0 * t / self.total_time:.1f} %), "
-                f"step {step}, dt {dt:.1e} s, {rate:.1f} steps/s, ETA {_format_eta(eta)}")
+                f"step {step}, dt {dt:.1e} s, {rate:.1f} steps/s, ")
+        if self.particles is not None:
+            line += f"{rate * self.particles:.2e} particle-steps/s, "
+        line += f"ETA {_format_eta(eta)}"
         if extra:
             line += f", {extra}"
         self.logger.info("%s", line)

@@ -6,7 +6,9 @@ File layout written by :func:`write_vtp` (readable by ParaView / VTK >= 6 and me
 * one point per particle (``Points``, Float64, 3 components) and one vertex cell per particle
   (``Verts``: Int64 ``connectivity`` 0..N-1 and ``offsets`` 1..N), so the particles render
   without a glyph filter;
-* ``PointData``: one Float64 ``DataArray`` per entry, ``NumberOfComponents="3"`` for vectors;
+* ``PointData``: one ``DataArray`` per entry: floats as Float64, signed integers as Int64,
+  unsigned integers as UInt64, booleans as UInt8 (0/1); shape (N,) is a scalar, (N, 3) a
+  vector (``NumberOfComponents="3"``);
 * ``FieldData`` (inside ``PolyData``, before the ``Piece``): one Float64 tuple per entry, plus
   ``TimeValue`` when ``time`` is given (ParaView reads it as the dataset's time).
 
@@ -41,7 +43,8 @@ logger = logging.getLogger(__name__)
 
 #: dtype of the per-array byte-count header of inline binary data (``header_type`` attribute).
 HEADER_DTYPE = np.dtype("<u8")
-_VTK_TYPE = {np.dtype("<f8"): "Float64", np.dtype("<i8"): "Int64"}
+_VTK_TYPE = {np.dtype("<f8"): "Float64", np.dtype("<i8"): "Int64", np.dtype("<u8"): "UInt64",
+             np.dtype("u1"): "UInt8"}
 
 
 # --------------------------------------------------------------------------- atomic writes
@@ -79,7 +82,7 @@ def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
 
 
 def _data_array(parent: ET.Element, values: np.ndarray, binary: bool, **attrs: str) -> None:
-    """Append a ``DataArray`` holding ``values`` (already little-endian f8 or i8)."""
+    """Append a ``DataArray`` holding ``values`` (already one of the dtypes of _VTK_TYPE)."""
     dtype = values.dtype
     el = ET.SubElement(parent, "DataArray", type=_VTK_TYPE[dtype], **attrs)
     flat = np.ascontiguousarray(values).reshape(-1)
@@ -90,17 +93,25 @@ def _data_array(parent: ET.Element, values: np.ndarray, binary: bool, **attrs: s
         el.text = base64.b64encode(header + raw).decode("ascii")
     else:
         el.set("format", "ascii")
-        if not np.isfinite(flat).all():
+        if flat.dtype.kind == "f" and not np.isfinite(flat).all():
             logger.warning("DataArray %r has NaN/inf in ASCII mode; VTK's ASCII reader rejects "
                            "them (use binary=True)", attrs.get("Name"))
         el.text = " ".join(map(repr, flat.tolist()))
 
 
-def _as_real(name: str, value, shape_msg: str) -> np.ndarray:
+def _as_real(name: str, value, shape_msg: str, keep_int: bool = False) -> np.ndarray:
+    """``value`` as little-endian float64, or (keep_int) integers as int64/uint64 and booleans
+    as uint8, so that ids, counts and flags reach ParaView as integers."""
     arr = np.asarray(value)
     if np.iscomplexobj(arr) or not (np.issubdtype(arr.dtype, np.number)
                                     or arr.dtype == np.bool_):
         raise ValueError(f"{name}: expected real numbers, got dtype {arr.dtype} ({shape_msg})")
+    if keep_int and arr.dtype == np.bool_:
+        return arr.astype("u1")
+    if keep_int and arr.dtype.kind == "i":
+        return arr.astype("<i8")
+    if keep_int and arr.dtype.kind == "u":
+        return arr.astype("<u8")
     return arr.astype("<f8")
 
 
@@ -125,7 +136,8 @@ def write_vtp(path: str | os.PathLike,
     ----------
     path : destination ``.vtp`` file (its folder must exist).
     positions : (N, 3) array of particle centres (stored as Float64).
-    point_data : name -> array of shape (N,) (scalar) or (N, 3) (vector), stored as Float64.
+    point_data : name -> array of shape (N,) (scalar) or (N, 3) (vector); floats are stored
+        as Float64, integers as Int64/UInt64, booleans as UInt8.
     field_data : name -> real scalar, stored as one-tuple Float64 field data.
     time : if given, stored as field data ``TimeValue`` (may not also be in ``field_data``).
     binary : inline base64 (UInt64 header, little-endian) if True, else ASCII.
@@ -142,7 +154,8 @@ def write_vtp(path: str | os.PathLike,
     for name, value in (point_data or {}).items():
         if not isinstance(name, str) or not name:
             raise ValueError(f"point_data names must be non-empty strings, got {name!r}")
-        arr = _as_real(f"point_data[{name!r}]", value, f"shape ({n},) or ({n}, 3)")
+        arr = _as_real(f"point_data[{name!r}]", value, f"shape ({n},) or ({n}, 3)",
+                       keep_int=True)
         if arr.shape not in ((n,), (n, 3)):
             raise ValueError(f"point_data[{name!r}]: expected shape ({n},) or ({n}, 3), "
                              f"got {arr.shape}")
@@ -175,7 +188,7 @@ def write_vtp(path: str | os.PathLike,
     for name, arr in arrays:
         attrs = {"Name": name}
         if arr.ndim == 2:
-            attrs["NumberOfComponents"] = "3"
+            attrs["NumberOfComponents"] = str(arr.shape[1])
         _data_array(pd_el, arr, binary, **attrs)
     pts = ET.SubElement(piece, "Points")
     _data_array(pts, pos, binary, Name="Points", NumberOfComponents="3")

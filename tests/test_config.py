@@ -1,0 +1,44 @@
+"""The configuration as TOML text (what checkpoints and `fvpm show` record) and back."""
+
+import math
+import tomllib
+
+import pytest
+
+from fvpm.cases import CASES, load_case_config
+from fvpm.config import ConfigError, to_toml
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_every_bundled_config_round_trips_through_toml(tmp_path, case):
+    """Config.as_toml() is a case file that `fvpm run` accepts and that resolves to the same
+    configuration, floats bit for bit."""
+    config = load_case_config(case, ["numerics.cfl=0.1234567890123456789",
+                                      "run.checkpoint_interval=1e-3"])
+    path = tmp_path / "case.toml"
+    path.write_text(config.as_toml())
+    again = load_case_config(str(path))
+    assert again.as_dict() == config.as_dict()
+    assert again.numerics.cfl == 0.1234567890123456789 and again.run.checkpoint_interval == 1e-3
+
+
+def test_to_toml_values_and_escapes():
+    tree = {"case": {"name": "x", "text": 'quote " backslash \\ tab \t newline \n del \x7f '
+                                          "nul \x00 é 😀", "flag": True, "n": -3,
+                     "list": [1, 2.5, "a"], "empty": [], "tiny": 5e-324, "big": 1e300,
+                     "inf": math.inf, "ninf": -math.inf, "whole": 2.0},
+            "odd key": {"a.b": 1, "sub": {"deep": False}}}
+    back = tomllib.loads(to_toml(tree))
+    assert back == tree
+    assert math.isnan(tomllib.loads(to_toml({"t": {"v": math.nan}}))["t"]["v"])
+
+
+def test_to_toml_rejects_what_toml_cannot_hold():
+    with pytest.raises(TypeError, match="t.v"):
+        to_toml({"t": {"v": object()}})
+
+
+def test_checkpoint_interval_is_validated():
+    assert load_case_config("free-drop").run.checkpoint_interval == 0.0
+    with pytest.raises(ConfigError, match=r"run\.checkpoint_interval = -1\.0: must be >= 0"):
+        load_case_config("free-drop", ["run.checkpoint_interval=-1"])
