@@ -178,18 +178,18 @@ def test_internal_failure_is_one_line_with_log_hint(tmp_path, capsys, monkeypatc
     error and the log file; the traceback is in run.log, not on the terminal."""
     from fvpm.solver.integrator import Model
 
-    original = Model.step
+    original = Model.advance
 
-    def bad_step(self, state, dt, first=None):
-        new = original(self, state, dt, first)
-        return new.with_(momentum=np.full_like(new.momentum, np.nan))
+    def bad_step(self, state, dt):
+        new, ev = original(self, state, dt)
+        return new.with_(momentum=np.full_like(new.momentum, np.nan)), ev
 
-    monkeypatch.setattr(Model, "step", bad_step)
+    monkeypatch.setattr(Model, "advance", bad_step)
     out = tmp_path / "run"
     assert main(["run", "free-drop", "--out", str(out), "--set", "run.t_end=2e-4"]) == 1
     err = capsys.readouterr().err
     last = err.splitlines()[-1]
-    assert last.startswith("fvpm run: failed: FloatingPointError: ")
+    assert last.startswith("fvpm run: failed: SimulationFailure: t = ")
     assert last.endswith(f"(traceback in {out / 'run.log'})")
     assert "Traceback" not in err
     assert "Traceback (most recent call last)" in (out / "run.log").read_text()

@@ -1,4 +1,5 @@
-"""Command line: ``fvpm run``, ``fvpm geometry``, ``fvpm partition`` (the only module that prints).
+"""Command line: ``fvpm run``, ``fvpm restart``, ``fvpm geometry``, ``fvpm partition`` (the only
+module that prints).
 
 Every failure ends in one line on stderr and a non-zero exit status, never a traceback:
 2 for bad input (arguments, configuration, output folder), 1 for a run that failed (its
@@ -74,6 +75,12 @@ def _parser():
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override one input, e.g. --set numerics.order=1 (repeatable)")
     _common_args(r, suppress=True)
+    rs = sub.add_parser("restart", help="continue a run from its latest checkpoint")
+    rs.add_argument("dir", help="the run's output folder (holds checkpoints/)")
+    rs.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="change run.t_end, run.max_steps or run.checkpoint_interval "
+                         "(repeatable)")
+    _common_args(rs, suppress=True)
     g = sub.add_parser("geometry", help="exact geometry of a cubic lattice: statistics and checks")
     _lattice_args(g)
     _common_args(g, suppress=True)
@@ -190,6 +197,23 @@ def _run(args) -> int:
     return 0
 
 
+def _restart(args) -> int:
+    from fvpm.cases import restart_case
+    from fvpm.compile_cache import kernels_cached
+    from fvpm.run_control import StopRequest
+
+    out = Path(args.dir)
+    if not kernels_cached():
+        log.info("compiling numba kernels (first run only, about a minute on 2 cores)...")
+    with StopRequest():
+        args.out_folder = out
+        summary = restart_case(out, args.overrides)
+    if not args.quiet:
+        _print_results(summary.get("results", {}), summary.get("references", {}))
+    log.info("wrote %s (status %s)", out / "summary.json", _status(out))
+    return 0
+
+
 def _status(out: Path) -> str:
     import json
     try:
@@ -241,7 +265,7 @@ def _console_logging(args) -> tuple[logging.Handler, int]:
     elif args.verbose:
         level = logging.DEBUG
     else:
-        level = logging.INFO if args.command == "run" else logging.WARNING
+        level = logging.INFO if args.command in ("run", "restart") else logging.WARNING
     handler = logging.StreamHandler(sys.stderr)
     handler.setLevel(level)
     handler.setFormatter(_ConsoleFormatter())
@@ -296,7 +320,8 @@ def main(argv=None) -> int:
     handler, previous = _console_logging(args)
     try:
         _set_threads(args.threads)
-        return {"geometry": _geometry, "partition": _partition, "run": _run}[args.command](args)
+        return {"geometry": _geometry, "partition": _partition, "run": _run,
+                "restart": _restart}[args.command](args)
     except BaseException as exc:  # noqa: BLE001 - the CLI turns every failure into one line
         if isinstance(exc, SystemExit):
             raise

@@ -17,6 +17,9 @@ __all__ = [
     "FIT_OMEGA_TOL",
     "PLOT_UNIFORM_PRESSURE_SPAN",
     "RESORT_DISORDER",
+    "DT_COLLAPSE_FRACTION",
+    "MACH_WARNING",
+    "DENSITY_VARIATION_WARNING",
 ]
 
 #: Two cap circles on one sphere whose planes agree to this (angle between axes and offset of
@@ -78,3 +81,17 @@ PLOT_UNIFORM_PRESSURE_SPAN = 1.0
 #: memory). Between steps it re-sorts them when more than this fraction of them are out of
 #: cell order; the order changes no result beyond round-off, only the speed.
 RESORT_DISORDER = 0.05
+
+#: Crash safety of the time loop (fvpm.solver.driver): a run fails when its stable time step
+#: falls below this fraction of its initial value: the acoustic limit h/(c + |C|) then says
+#: that speeds or sound speeds (densities, through eq 2) have grown a thousandfold, which in
+#: weakly compressible flow is a blow-up in the making, not a physical transient.
+DT_COLLAPSE_FRACTION = 1e-3
+
+#: Mach number max|C_i| / a above which the run warns: the weakly compressible model (eq 2)
+#: keeps density variations ~Ma² small only for Ma below about 0.3.
+MACH_WARNING = 0.3
+
+#: Relative density variation max|ρ_i/ρ0 − 1| above which the run warns ("a few per cent":
+#: the weakly compressible model assumes it small; raise fluid.sound_speed if it is not).
+DENSITY_VARIATION_WARNING = 0.03

@@ -1,17 +1,20 @@
 """Helpers shared by the bundled cases: initial states and the standard run wrapper."""
 
+import contextlib
+import contextvars
 import logging
+from pathlib import Path
 
 import numpy as np
 
+from fvpm.config import ConfigError
 from fvpm.domain import Domain
 from fvpm.geometry import compute_geometry
-from fvpm.output import RunOutput
-from fvpm.run_control import RunInterrupted, stop_requested
-from fvpm.solver import Model, State, diagnostics_row, simulate
-from fvpm.solver.driver import EXTRA_COLUMNS, snapshot_fields
+from fvpm.output import Checkpoint, RunOutput
+from fvpm.solver import Model, State, simulate
+from fvpm.solver.driver import EXTRA_COLUMNS
 
-__all__ = ["fluid_state", "run_with_output", "conservation_results", "drop_measurements",
+__all__ = ["fluid_state", "run_with_output", "resuming", "conservation_results", "drop_measurements",
            "rewrite_summary", "with_correction", "CsvLog"]
 
 log = logging.getLogger(__name__)
@@ -47,6 +50,23 @@ def conservation_results(rows, external_force=(0.0, 0.0, 0.0), total_mass=None) 
     }
 
 
+@contextlib.contextmanager
+def resuming(checkpoint: Checkpoint):
+    """Within this block, :func:`run_with_output` continues the run whose folder holds
+    ``checkpoint`` from it instead of starting afresh (``fvpm restart``). Why a context and
+    not an argument: a case's run() builds its initial state and calls run_with_output, and
+    need not know about restarts; a run into another folder (a case's sub-runs) starts
+    afresh."""
+    token = _RESUME.set(checkpoint)
+    try:
+        yield
+    finally:
+        _RESUME.reset(token)
+
+
+_RESUME: contextvars.ContextVar = contextvars.ContextVar("fvpm_resume", default=None)
+
+
 def run_with_output(config, out_dir, state, analyse, domain=None, dt_fixed=None, name=None,
                     reference_spacing=None, on_step=None):
     """simulate() inside a RunOutput; ``analyse(final_state, final_eval, rows, model)`` returns
@@ -58,34 +78,30 @@ def run_with_output(config, out_dir, state, analyse, domain=None, dt_fixed=None,
     On an exception the RunOutput records status "failed" with the error, and re-raises;
     a SIGINT/SIGTERM under fvpm.run_control.StopRequest ends the run after the current step
     (RunInterrupted, status "interrupted"). A run that ends before t_end (run.max_steps) is
-    "stopped": its last state gets a diagnostics row and a snapshot, and the results are
-    taken from it.
+    "stopped", with the results of its last state. Under :func:`resuming` the run continues
+    from the checkpoint when ``out_dir`` is the checkpoint's run folder.
     """
     model = Model(config, domain=domain, reference_spacing=reference_spacing)
-    last = {"step": 0, "t": state.t, "t_before": state.t}
-
-    def step_done(s, ev, step):
-        if on_step is not None:
-            on_step(s, ev, step)
-        last.update(step=step, t_before=last["t"], t=s.t)
-        signal_name = stop_requested()
-        if signal_name is not None:
-            raise RunInterrupted(signal_name, s.t, step)
-
-    with RunOutput(out_dir, name or config.case, config.as_dict(),
-                   extra_columns=EXTRA_COLUMNS) as out:
-        final, ev, rows = simulate(model, state, out, dt_fixed=dt_fixed, on_step=step_done)
+    resume = _RESUME.get()
+    if resume is not None and Path(out_dir).resolve() != resume.path.parent.parent.resolve():
+        resume = None
+    if resume is not None and on_step is not None:
+        raise ConfigError(f"case {config.case!r} measures every step (on_step); its runs "
+                          "cannot be restarted from a checkpoint yet")
+    with RunOutput(out_dir, name or config.case, config.as_dict(), extra_columns=EXTRA_COLUMNS,
+                   resume=None if resume is None else {**resume.extra["clock"],
+                                                       "warnings": resume.extra["warnings"]}
+                   ) as out:
+        if resume is not None:
+            log.info("restarting from %s (t = %.6e s, step %d)", resume.path, resume.t,
+                     resume.step)
+        final, ev, rows = simulate(model, state, out, dt_fixed=dt_fixed, on_step=on_step,
+                                   resume=resume)
         status, message = "completed", None
         if final.t < config.run.t_end * (1.0 - 1e-12):
             status = "stopped"
             message = (f"stopped at run.max_steps = {config.run.max_steps} (t = {final.t:.6e} s "
                        f"of t_end = {config.run.t_end:.6e} s); results are from this last state")
-            log.warning("%s", message)
-            if rows[-1]["step"] != last["step"]:
-                row = diagnostics_row(final, ev, last["step"], last["t"] - last["t_before"])
-                rows.append(row)
-                out.diagnostics(row)
-                out.snapshot(last["step"], final.t, final.positions, snapshot_fields(final, ev))
         results, references = analyse(final, ev, rows, model)
         out.summary(results, references, status=status, message=message)
     return {"case": name or config.case, "status": status, "results": results,
@@ -117,8 +133,6 @@ def rewrite_summary(out_dir, results, references):
     """Put a multi-run case's results into the top-level summary.json (written by its main
     run, whose own results are kept under "main_run")."""
     import json
-    from pathlib import Path
-
     from fvpm.output.run_output import to_jsonable
     from fvpm.output.vtk import atomic_write
     path = Path(out_dir) / "summary.json"

@@ -30,7 +30,8 @@ import h5py
 import numpy as np
 
 __all__ = ["FORMAT_VERSION", "REQUIRED_ARRAYS", "Checkpoint", "CheckpointError",
-           "write_checkpoint", "read_checkpoint", "latest_checkpoint", "checkpoint_path",
+           "write_checkpoint", "read_checkpoint", "latest_checkpoint", "list_checkpoints",
+           "checkpoint_path",
            "CHECKPOINT_DIR"]
 
 logger = logging.getLogger(__name__)
@@ -176,12 +177,18 @@ def _text(value) -> str:
     return value.decode("utf-8") if isinstance(value, bytes) else str(value)
 
 
-def latest_checkpoint(run_dir: str | os.PathLike) -> Path | None:
-    """The checkpoint of the highest step in ``run_dir/checkpoints`` (None if there is none).
-    Temp files of an interrupted write do not match the name pattern and are skipped."""
+def list_checkpoints(run_dir: str | os.PathLike) -> list[Path]:
+    """The checkpoints in ``run_dir/checkpoints``, by increasing step. Temp files of an
+    interrupted write do not match the name pattern and are skipped."""
     folder = Path(run_dir) / CHECKPOINT_DIR
     if not folder.is_dir():
-        return None
+        return []
     found = [(int(m.group(1)), p) for p in folder.iterdir()
              if (m := _NAME.fullmatch(p.name)) and p.is_file()]
-    return max(found)[1] if found else None
+    return [p for _, p in sorted(found)]
+
+
+def latest_checkpoint(run_dir: str | os.PathLike) -> Path | None:
+    """The checkpoint of the highest step in ``run_dir/checkpoints`` (None if there is none)."""
+    found = list_checkpoints(run_dir)
+    return found[-1] if found else None

@@ -5,6 +5,8 @@ Layout of ``out_dir``::
     diagnostics.csv            one row per diagnostics() call, flushed after every row
     snapshots/particles_{step:07d}.vtp
     particles.pvd              time series of all snapshots so far (open this in ParaView)
+    checkpoints/checkpoint_{step:07d}.h5   the full state (fvpm.output.checkpoint), the
+                               latest CHECKPOINTS_KEPT kept
     summary.json               status, inputs, results, references, warnings, version, timing
     run.log                    the log records of the run (fvpm's loggers, INFO and up)
 
@@ -37,6 +39,13 @@ from pathlib import Path
 
 import numpy as np
 
+from fvpm.config import to_toml
+from fvpm.output.checkpoint import (
+    CHECKPOINT_DIR,
+    checkpoint_path,
+    list_checkpoints,
+    write_checkpoint,
+)
 from fvpm.output.vtk import atomic_write, write_pvd, write_vtp
 from fvpm.run_control import is_interrupt
 
@@ -59,6 +68,9 @@ DIAGNOSTICS_COLUMNS = ("t", "step", "dt", "mass", "momentum_x", "momentum_y", "m
 
 _SNAPSHOT_DIR = "snapshots"
 _SNAPSHOT_GLOB = "particles_*.vtp"
+#: Number of checkpoints kept in a run folder (older ones are removed after each write; two,
+#: so that one complete checkpoint remains while the next is being written or read).
+CHECKPOINTS_KEPT = 2
 
 
 # --------------------------------------------------------------------------- helpers
@@ -114,6 +126,14 @@ def to_jsonable(obj, _where: str = "$"):
     raise TypeError(f"{_where}: cannot write {type(obj).__name__} to JSON")
 
 
+def _parse_float(text: str):
+    """A diagnostics value read back: float (exact, written with repr) or the text itself."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def _format_value(name: str, value) -> str:
     """CSV text of one diagnostics value: ints as ints, floats with repr (exact round-trip)."""
     if isinstance(value, np.ndarray) and value.size == 1:
@@ -150,6 +170,12 @@ class RunOutput:
     log_file : copy the records of the ``fvpm`` loggers into ``out_dir/run.log`` while the
         RunOutput is open (if ``fvpm``'s level is unset it is set to INFO meanwhile, so the
         file has the progress lines even where nothing is printed).
+    resume : continue the run already in ``out_dir`` (a restart) instead of replacing it: a
+        mapping with ``rows`` (how many diagnostics rows to keep), ``snapshots`` (the
+        ``[step, t]`` of the snapshots to keep) and ``warnings`` (those of the run so far),
+        as a checkpoint records them. Rows and snapshots written after that checkpoint (as
+        a killed run leaves them) are removed; the kept rows are in :attr:`history`, parsed
+        back exactly (``step`` as int, the other columns as float).
 
     Use as a context manager so that an exception (or a missing ``summary()`` call) is still
     recorded in summary.json; :meth:`close` closes the diagnostics and log files.
@@ -157,7 +183,7 @@ class RunOutput:
 
     def __init__(self, out_dir: str | os.PathLike, case_name: str, inputs: Mapping, *,
                  extra_columns: tuple[str, ...] = (), binary_vtk: bool = True,
-                 log_file: bool = True):
+                 log_file: bool = True, resume: Mapping | None = None):
         self.out_dir = Path(out_dir)
         self.case_name = str(case_name)
         self.inputs = to_jsonable(dict(inputs))
@@ -168,7 +194,8 @@ class RunOutput:
         self._snapshots: dict[int, tuple[float, str]] = {}
         self._summary_written = False
         self._last: dict = {"results": {}, "references": {}}
-        self.warnings: list[str] = []
+        self.warnings: list[str] = list(resume["warnings"]) if resume else []
+        self.history: list[dict] = []
         self._log_handler: logging.Handler | None = None
         self._log_level: int | None = None
 
@@ -177,14 +204,18 @@ class RunOutput:
         self.pvd_path = self.out_dir / "particles.pvd"
         self.out_dir.mkdir(parents=True, exist_ok=True)
         if log_file:
-            self._open_log()
+            self._open_log(append=resume is not None)
         try:
-            self._clear_previous_run()
+            if resume is None:
+                self._clear_previous_run()
             (self.out_dir / _SNAPSHOT_DIR).mkdir(exist_ok=True)
-            self._csv_file = open(self.diagnostics_path, "w", newline="", encoding="utf-8")
-            self._csv = csv.writer(self._csv_file, lineterminator="\n")
-            self._csv.writerow(self.columns)
-            self._csv_file.flush()
+            if resume is None:
+                self._csv_file = open(self.diagnostics_path, "w", newline="", encoding="utf-8")
+                self._csv = csv.writer(self._csv_file, lineterminator="\n")
+                self._csv.writerow(self.columns)
+                self._csv_file.flush()
+            else:
+                self._resume(int(resume["rows"]), resume["snapshots"])
             self._write_summary("running", finished=None)
         except BaseException:
             if hasattr(self, "_csv_file"):
@@ -195,8 +226,9 @@ class RunOutput:
 
     # ---------------------------------------------------------------- setup
 
-    def _open_log(self) -> None:
-        handler = logging.FileHandler(self.out_dir / LOG_NAME, mode="w", encoding="utf-8")
+    def _open_log(self, append: bool = False) -> None:
+        handler = logging.FileHandler(self.out_dir / LOG_NAME, mode="a" if append else "w",
+                                      encoding="utf-8")
         handler.setFormatter(logging.Formatter(_LOG_FORMAT))
         package = logging.getLogger("fvpm")
         if package.level == logging.NOTSET:
@@ -233,13 +265,67 @@ class RunOutput:
         old = [self.out_dir / n for n in ("diagnostics.csv", "summary.json", "particles.pvd")]
         old = [p for p in old if p.exists()]
         old += sorted((self.out_dir / _SNAPSHOT_DIR).glob(_SNAPSHOT_GLOB))
+        old += sorted((self.out_dir / CHECKPOINT_DIR).glob("checkpoint_*.h5"))
         if not old:
             return
         logger.warning("%s holds output of a previous run (%d files); overwriting it",
                        self.out_dir, len(old))
         for p in old:
-            if p.suffix == ".vtp":  # stale snapshots would not be overwritten otherwise
+            # stale snapshots would not be overwritten otherwise, and a restart would take a
+            # stale checkpoint of a later step for the latest
+            if p.suffix in (".vtp", ".h5"):
                 p.unlink()
+
+    def _resume(self, keep_rows: int, snapshots) -> None:
+        """Keep the first ``keep_rows`` diagnostics rows and the listed snapshots, drop the
+        rest, and reopen diagnostics.csv for appending."""
+        try:
+            lines = self.diagnostics_path.read_text(encoding="utf-8").splitlines(keepends=True)
+        except OSError as exc:
+            raise ValueError(f"{self.diagnostics_path}: cannot be read for the restart "
+                             f"({exc.strerror})") from None
+        header = ",".join(self.columns) + "\n"
+        if not lines or lines[0] != header:
+            raise ValueError(f"{self.diagnostics_path}: its header is not {header.strip()!r}; "
+                             "not the diagnostics of this run")
+        if len(lines) - 1 < keep_rows:
+            raise ValueError(f"{self.diagnostics_path}: has {len(lines) - 1} rows, the "
+                             f"checkpoint needs the first {keep_rows}")
+        kept = lines[:1 + keep_rows]
+        atomic_write(self.diagnostics_path, "".join(kept))
+        for values in csv.reader(kept[1:]):
+            self.history.append({c: (int(v) if c == "step" else _parse_float(v))
+                                 for c, v in zip(self.columns, values)})
+        self._snapshots = {int(step): (float(t), f"{_SNAPSHOT_DIR}/particles_{int(step):07d}.vtp")
+                           for step, t in snapshots}
+        keep = {self.out_dir / rel for _, rel in self._snapshots.values()}
+        for p in (self.out_dir / _SNAPSHOT_DIR).glob(_SNAPSHOT_GLOB):
+            if p not in keep:
+                p.unlink()
+        missing = [rel for _, rel in self._snapshots.values() if not (self.out_dir / rel).exists()]
+        if missing:
+            logger.warning("restart: snapshot(s) %s of the run are missing", ", ".join(missing))
+        write_pvd(self.pvd_path, [self._snapshots[s] for s in sorted(self._snapshots)])
+        self._csv_file = open(self.diagnostics_path, "a", newline="", encoding="utf-8")
+        self._csv = csv.writer(self._csv_file, lineterminator="\n")
+        logger.info("run %r: restarting in %s after row %d of diagnostics.csv", self.case_name,
+                    self.out_dir, keep_rows)
+
+    # ---------------------------------------------------------------- checkpoints
+
+    def checkpoint(self, state_arrays: Mapping, t: float, step: int, extra: Mapping) -> Path:
+        """Write checkpoints/checkpoint_{step:07d}.h5 (atomically, with the inputs as TOML
+        and ``extra`` plus this run's warnings) and remove all but the latest
+        :data:`CHECKPOINTS_KEPT`. Returns its path."""
+        folder = self.out_dir / CHECKPOINT_DIR
+        folder.mkdir(exist_ok=True)
+        path = write_checkpoint(checkpoint_path(self.out_dir, step), dict(state_arrays), t,
+                                step, to_toml(self.inputs),
+                                {**dict(extra), "warnings": list(self.warnings)})
+        for p in list_checkpoints(self.out_dir)[:-CHECKPOINTS_KEPT]:
+            p.unlink()
+        logger.info("checkpoint at t = %.6e s, step %d: %s", t, step, path)
+        return path
 
     # ---------------------------------------------------------------- diagnostics
 

@@ -1,7 +1,8 @@
 """Weakly compressible FVPM flow solver (paper §II, eq 1–7) on the exact spherical geometry."""
 
-from fvpm.solver.driver import diagnostics_row, simulate
+from fvpm.solver.driver import SimulationFailure, diagnostics_row, simulate
 from fvpm.solver.integrator import Evaluation, Model
 from fvpm.solver.state import Rates, State
 
-__all__ = ["State", "Rates", "Model", "Evaluation", "simulate", "diagnostics_row"]
+__all__ = ["State", "Rates", "Model", "Evaluation", "simulate", "diagnostics_row",
+           "SimulationFailure"]

@@ -103,12 +103,13 @@ class Model:
         self.timings: dict = {}
 
     # -- particles and geometry -----------------------------------------------------------
-    def prepare(self, state: State) -> State:
+    def prepare(self, state: State, sort: bool = True) -> State:
         """Check the particles once for a run (finite, r > 0, suited to the domain) and return
-        them in spatial order."""
+        them in spatial order; ``sort=False`` keeps their order (a run resumed from a
+        checkpoint must go on in the order it had, to continue bit for bit)."""
         check_centres_radii(state.positions, state.radii)
         self.domain.check(state.radii)
-        return self.in_spatial_order(state, force=True)
+        return self.in_spatial_order(state, force=True) if sort else state
 
     def in_spatial_order(self, state: State, force: bool = False) -> State:
         """The state with its particles sorted by neighbour-search cell, if more than
@@ -147,6 +148,18 @@ class Model:
         self.timings["surface_tension"] = (self.timings.get("surface_tension", 0.0)
                                            + time.perf_counter() - clock)
         return flux
+
+    def surface_tension_force(self, state: State, g: Geometry) -> np.ndarray:
+        """(N, 3) [N] eq 29's force on each particle: the sum of its pair forces (the flux
+        from i to j is subtracted from i and added to j, as in the momentum balance); zero
+        without surface tension."""
+        force = np.zeros((len(state.radii), 3))
+        flux = self._surface_flux(state, g)
+        if flux is not None:
+            pd = g.pair_data
+            np.subtract.at(force, pd.first, flux)
+            np.add.at(force, pd.second, flux)
+        return force
 
     # -- time step ----------------------------------------------------------------------------
     def time_step(self, state: State, ev: Evaluation) -> float:

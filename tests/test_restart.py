@@ -1,0 +1,258 @@
+"""Checkpoints in runs, `fvpm restart`, and crash safety of the time loop.
+
+The reference is one uninterrupted free-drop run on a coarse lattice (81 particles, 27 steps,
+a second or two); the restarted runs must reproduce its diagnostics, snapshots and final state
+bit for bit.
+"""
+
+import dataclasses
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fvpm
+from fvpm.cases import run_case
+from fvpm.cli import main
+from fvpm.output.checkpoint import latest_checkpoint, list_checkpoints, read_checkpoint
+from fvpm.solver.driver import SimulationFailure
+from fvpm.solver.integrator import Model
+
+CASE = ["run.t_end=1.5e-3", "run.checkpoint_interval=3e-4", "run.snapshot_interval=5e-4",
+        "case.spacing=4e-4"]
+
+
+def cli_set(overrides):
+    return [a for o in overrides for a in ("--set", o)]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reference")
+    run_case("free-drop", out, CASE)
+    return out
+
+
+def assert_same_run(a: Path, b: Path):
+    """Same diagnostics, snapshots, .pvd and final checkpoint state, byte for byte."""
+    assert (a / "diagnostics.csv").read_bytes() == (b / "diagnostics.csv").read_bytes()
+    assert (a / "particles.pvd").read_bytes() == (b / "particles.pvd").read_bytes()
+    snaps = sorted(p.name for p in (a / "snapshots").iterdir())
+    assert snaps == sorted(p.name for p in (b / "snapshots").iterdir())
+    for name in snaps:
+        assert (a / "snapshots" / name).read_bytes() == (b / "snapshots" / name).read_bytes()
+    ca, cb = read_checkpoint(latest_checkpoint(a)), read_checkpoint(latest_checkpoint(b))
+    assert (ca.t, ca.step) == (cb.t, cb.step)
+    assert set(ca.arrays) == set(cb.arrays)
+    for name in ca.arrays:
+        np.testing.assert_array_equal(ca.arrays[name], cb.arrays[name])
+    assert ca.extra == cb.extra
+    sa, sb = (json.loads((p / "summary.json").read_text()) for p in (a, b))
+    assert sb["status"] == "completed" and sa["results"] == sb["results"]
+
+
+def test_reference_run_layout(reference):
+    """Checkpoints at the interval and at the end (the latest two kept); snapshots exactly at
+    their times, the step shortened to land on them (not 5.51 ms for 5 ms)."""
+    ck = list_checkpoints(reference)
+    assert len(ck) == 2
+    final = read_checkpoint(ck[-1])
+    assert final.t == 1.5e-3 and final.extra["clock"]["ckpt_k"] >= 5   # 4 × 0.3 ms passed
+    assert "run.checkpoint_interval = 0.0003" not in final.config_toml  # TOML, not a dump
+    assert "checkpoint_interval = 0.0003" in final.config_toml
+    times = [float(d.get("timestep"))
+             for d in ET.parse(reference / "particles.pvd").getroot().iter("DataSet")]
+    assert times == [0.0, 5e-4, 2 * 5e-4, 1.5e-3]
+    rows = (reference / "diagnostics.csv").read_text().splitlines()[1:]
+    assert [float(r.split(",")[0]) for r in rows] == [0.0, 5e-4, 2 * 5e-4, 1.5e-3]
+
+
+def test_restart_after_max_steps_stop_is_bit_identical(reference, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", "free-drop", "--out", str(out), "-q",
+                 *cli_set(CASE + ["run.max_steps=13"])]) == 0
+    stopped = json.loads((out / "summary.json").read_text())
+    assert stopped["status"] == "stopped"
+    assert read_checkpoint(latest_checkpoint(out)).step == 13
+    assert main(["restart", str(out), "-q", "--set", "run.max_steps=10000000"]) == 0
+    assert_same_run(reference, out)
+
+
+def test_sigkill_then_restart_is_bit_identical(reference, tmp_path):
+    """A run killed by SIGKILL right after its first checkpoint keeps status 'running'; the
+    rows and snapshots it wrote after that checkpoint are replaced by the restart."""
+    out = tmp_path / "run"
+    env = dict(os.environ, PYTHONPATH=str(Path(fvpm.__file__).parents[1]))
+    proc = subprocess.Popen([sys.executable, "-m", "fvpm", "run", "free-drop", "--out",
+                             str(out), "-q", *cli_set(CASE)], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None and not list_checkpoints(out):
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    assert json.loads((out / "summary.json").read_text())["status"] == "running"
+    killed_at = read_checkpoint(latest_checkpoint(out)).step
+    assert killed_at < read_checkpoint(latest_checkpoint(reference)).step
+    assert main(["restart", str(out), "-q"]) == 0
+    assert_same_run(reference, out)
+
+
+def test_interrupt_leaves_a_checkpoint_to_restart_from(reference, tmp_path, monkeypatch):
+    """SIGTERM/Ctrl-C (here: the StopRequest flag raised after step 8) stops after that step
+    with a checkpoint of it; the restart completes the run bit for bit."""
+    from fvpm import run_control
+
+    out = tmp_path / "run"
+    original = Model.advance
+    calls = {"n": 0}
+
+    def advance(self, state, dt):
+        calls["n"] += 1
+        if calls["n"] == 8:
+            run_control._active[-1].requested = "SIGTERM"
+        return original(self, state, dt)
+
+    monkeypatch.setattr(Model, "advance", advance)
+    with run_control.StopRequest():
+        with pytest.raises(run_control.RunInterrupted, match="SIGTERM received: stopped after "
+                                                             "step 8"):
+            run_case("free-drop", out, CASE)
+    monkeypatch.setattr(Model, "advance", original)
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+    assert read_checkpoint(latest_checkpoint(out)).step == 8
+    assert main(["restart", str(out), "-q"]) == 0
+    assert_same_run(reference, out)
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["restart", "{tmp}/none"], "fvpm restart: error: {tmp}/none: no such run folder"),
+    (["restart", "{tmp}/empty"],
+     "fvpm restart: error: {tmp}/empty: no checkpoint in {tmp}/empty/checkpoints (a run "
+     "writes one at the end and every run.checkpoint_interval seconds)"),
+    (["restart", "{tmp}/corrupt"],
+     "fvpm restart: error: {tmp}/corrupt/checkpoints/checkpoint_0000004.h5: not a readable "
+     "HDF5 checkpoint ("),
+    (["restart", "{tmp}/empty", "--set", "numerics.cfl=0.1"],
+     "fvpm restart: error: --set numerics.cfl=0.1: a restart continues the same run; only "
+     "run.t_end, run.max_steps, run.checkpoint_interval can change"),
+])
+def test_restart_errors_are_one_line(tmp_path, capsys, argv, expected):
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "corrupt" / "checkpoints").mkdir(parents=True)
+    (tmp_path / "corrupt" / "checkpoints" / "checkpoint_0000004.h5").write_bytes(b"junk")
+    assert main([a.format(tmp=tmp_path) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(expected.format(tmp=tmp_path)) and err.count("\n") == 1
+
+
+# --------------------------------------------------------------------------- crash safety
+
+
+def _sabotage(monkeypatch, at_call, change):
+    original = Model.advance
+    calls = {"n": 0}
+
+    def advance(self, state, dt):
+        new, ev = original(self, state, dt)
+        calls["n"] += 1
+        return change(new, ev) if calls["n"] == at_call else (new, ev)
+
+    monkeypatch.setattr(Model, "advance", advance)
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda s, ev: (s.with_(mass=np.where(s.particle_ids == 17, -1.0, s.mass)), ev),
+     "mass of particle 17 is not positive (-1 kg)"),
+    (lambda s, ev: (s.with_(positions=np.where((s.particle_ids == 3)[:, None], np.inf,
+                                               s.positions)), ev),
+     "position of particle 3 is not finite ([inf, inf, inf] m)"),
+    (lambda s, ev: (s, dataclasses.replace(ev, density=np.where(s.particle_ids == 5, -2.5,
+                                                                ev.density))),
+     "density of particle 5 is not positive (-2.5 kg/m³)"),
+])
+def test_unphysical_state_fails_naming_time_step_particle_quantity(tmp_path, monkeypatch,
+                                                                  change, message):
+    _sabotage(monkeypatch, 9, change)
+    with pytest.raises(SimulationFailure) as info:
+        run_case("free-drop", tmp_path, CASE)
+    text = str(info.value)
+    assert text.startswith("t = ") and text.endswith(f", step 9: {message}")
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["status"] == "failed" and doc["error"]["message"] == text
+    assert (tmp_path / "snapshots" / "particles_0000008.vtp").exists()   # last good state
+    assert read_checkpoint(latest_checkpoint(tmp_path)).step == 6        # kept
+
+
+def test_collapsing_time_step_fails(tmp_path, monkeypatch):
+    original = Model.time_step
+    calls = {"n": 0}
+
+    def time_step(self, state, ev):
+        calls["n"] += 1
+        dt = original(self, state, ev)
+        return dt * 1e-4 if calls["n"] == 4 else dt
+
+    monkeypatch.setattr(Model, "time_step", time_step)
+    with pytest.raises(SimulationFailure, match=r"step 3: time step of particle \d+: the "
+                                                r"stable step .* fell below 0.001 × its initial"):
+        run_case("free-drop", tmp_path, CASE)
+
+
+def test_blow_up_at_cfl_1_is_caught_with_a_warning_first(tmp_path):
+    """free-drop at numerics.cfl = 1 goes unstable: the density warning comes first, then the
+    run fails naming the particle (measured: step 18, a negative mass)."""
+    with pytest.raises(SimulationFailure, match=r"step \d+: \w+ of particle \d+ is not"):
+        run_case("free-drop", tmp_path, ["numerics.cfl=1.0", "run.t_end=5e-3",
+                                         "case.spacing=4e-4"])
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["status"] == "failed"
+    assert any(w.startswith("density variation") for w in doc["warnings"])
+
+
+def test_mach_warning(tmp_path):
+    out = run_case("free-drop", tmp_path, ["fluid.sound_speed=1e-3", "run.t_end=4e-4",
+                                           "case.spacing=4e-4"])
+    assert out["status"] == "completed"
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert len(doc["warnings"]) >= 1 and doc["warnings"][0].startswith("Mach number ")
+    assert "fluid.sound_speed" in doc["warnings"][0]
+    assert "Mach number" in (tmp_path / "run.log").read_text()
+
+
+def test_snapshot_fields(tmp_path):
+    """Every field a user inspects, with its type; the surface-tension forces sum to zero
+    (pairwise, eq 29: measured |Σ F| / Σ|F| ≈ 1e-17) and pull the surface inwards."""
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    run_case("free-drop", tmp_path, ["run.t_end=1e-4", "case.spacing=4e-4",
+                                     "fluid.surface_tension=0.072"])
+    reader = vtk.vtkXMLPolyDataReader()
+    reader.SetFileName(str(tmp_path / "snapshots" / "particles_0000000.vtp"))
+    reader.Update()
+    poly = reader.GetOutput()
+    pd = poly.GetPointData()
+    fields = {pd.GetArrayName(i): vtk_to_numpy(pd.GetArray(i))
+              for i in range(pd.GetNumberOfArrays())}
+    assert set(fields) == {"id", "radius", "velocity", "density", "pressure", "volume", "mass",
+                           "neighbour_count", "free_surface_area", "free_surface",
+                           "surface_tension_force"}
+    assert fields["neighbour_count"].dtype.kind == "i" and fields["neighbour_count"].min() > 0
+    assert fields["free_surface"].dtype == np.uint8
+    np.testing.assert_array_equal(fields["free_surface"], fields["free_surface_area"] > 0)
+    force = fields["surface_tension_force"]
+    assert force.shape == (81, 3)
+    assert np.abs(force.sum(axis=0)).max() < 1e-12 * np.abs(force).sum()
+    pos = vtk_to_numpy(poly.GetPoints().GetData())
+    surface = fields["free_surface"] == 1
+    outward = pos[surface] - pos.mean(axis=0)
+    assert np.einsum("ij,ij->i", force[surface], outward).sum() < 0.0
