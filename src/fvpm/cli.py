@@ -253,7 +253,10 @@ class _ConsoleFormatter(logging.Formatter):
     def format(self, record):
         stamp = time.strftime("%H:%M:%S", time.localtime(record.created))
         level = "" if record.levelno <= logging.INFO else f"{record.levelname.lower()}: "
-        return f"{stamp} {level}{record.getMessage()}"
+        text = f"{stamp} {level}{record.getMessage()}"
+        if record.exc_info:   # only with -v (see _fail)
+            text += "\n" + self.formatException(record.exc_info)
+        return text
 
 
 def _console_logging(args) -> tuple[logging.Handler, int]:

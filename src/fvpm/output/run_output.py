@@ -54,8 +54,8 @@ __all__ = ["RunOutput", "Progress", "DIAGNOSTICS_COLUMNS", "to_jsonable", "FILE_
 
 logger = logging.getLogger(__name__)
 
-#: ``extra=`` of log records meant for run.log only (tracebacks): the CLI's console handler
-#: drops records that carry this attribute.
+#: ``extra=`` of log records meant for run.log only (tracebacks, and the failure line that the
+#: CLI prints itself): the CLI's console handler drops records that carry this attribute.
 FILE_ONLY = {"fvpm_file_only": True}
 #: Name of the log file in the output folder.
 LOG_NAME = "run.log"
@@ -422,12 +422,13 @@ class RunOutput:
             if exc is not None and is_interrupt(exc):
                 text = str(exc) if str(exc) else "interrupted (KeyboardInterrupt)"
                 self._write_summary("interrupted", message=text)
-                logger.warning("run %r interrupted: %s", self.case_name, text)
+                logger.warning("run %r interrupted: %s", self.case_name, text, extra=FILE_ONLY)
             elif exc is not None:
                 trace = "".join(traceback.format_exception(exc_type, exc, tb))
                 error = {"type": exc_type.__name__, "message": str(exc), "traceback": trace}
                 self._write_summary("failed", error=error)
-                logger.error("run %r failed: %s: %s", self.case_name, exc_type.__name__, exc)
+                logger.error("run %r failed: %s: %s", self.case_name, exc_type.__name__, exc,
+                             extra=FILE_ONLY)
                 logger.error("%s", trace.rstrip(), extra=FILE_ONLY)
             elif not self._summary_written:
                 self._write_summary("incomplete")

@@ -294,7 +294,6 @@ def _fmt(value) -> str:
 def _fail(problem: str, t: float, good_step: int, good: State, output, model: Model):
     """Snapshot the last good state (if it can be evaluated), then raise SimulationFailure."""
     message = f"t = {t:.6e} s, step {good_step + 1}: {problem}"
-    log.error("run failed at %s", message)
     if output is not None:
         try:
             obs = model.evaluate(good)
@@ -319,8 +318,8 @@ def _watch(model: Model, state: State, ev: Evaluation, clock: _Clock, output) ->
         if mach > MACH_WARNING:
             checks.append(("mach", f"Mach number {mach:.3g} above {MACH_WARNING:g} at "
                                    f"t = {state.t:.6e} s, step {clock.step} (particle "
-                                   f"{state.particle_ids[k]}): the weakly compressible model "
-                                   "needs a larger fluid.sound_speed"))
+                                   f"{state.particle_ids[k]}): beyond the weakly compressible "
+                                   "model; raise fluid.sound_speed"))
     if "density" not in clock.warned:
         variation = np.abs(ev.density / f.density - 1.0)
         k = int(np.argmax(variation))
@@ -328,8 +327,9 @@ def _watch(model: Model, state: State, ev: Evaluation, clock: _Clock, output) ->
             checks.append(("density", f"density variation {variation[k]:.3g} above "
                                       f"{DENSITY_VARIATION_WARNING:g} at t = {state.t:.6e} s, "
                                       f"step {clock.step} (particle {state.particle_ids[k]}): "
-                                      "the weakly compressible model needs a larger "
-                                      "fluid.sound_speed"))
+                                      "beyond the weakly compressible model; raise "
+                                      "fluid.sound_speed, or lower numerics.cfl if it keeps "
+                                      "growing (an instability)"))
     for kind, text in checks:
         clock.warned.append(kind)
         if output is not None:
