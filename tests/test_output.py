@@ -10,6 +10,7 @@ import json
 import logging
 import math
 import os
+import signal
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -504,3 +505,15 @@ def test_failure_traceback_goes_to_run_log(tmp_path):
     text = (tmp_path / "run.log").read_text()
     assert "run 'case' failed: ZeroDivisionError: division by zero" in text
     assert "Traceback (most recent call last)" in text
+
+
+def test_stop_request_flags_first_signal_and_second_ctrl_c_raises():
+    from fvpm.run_control import StopRequest, stop_requested
+
+    before = signal.getsignal(signal.SIGINT)
+    with StopRequest() as stop:
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert stop.requested == "SIGTERM" and stop_requested() == "SIGTERM"
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+    assert stop_requested() is None and signal.getsignal(signal.SIGINT) is before

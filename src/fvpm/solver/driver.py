@@ -22,7 +22,6 @@ checkpoint, by :class:`fvpm.run_control.RunInterrupted`.
 """
 
 import logging
-import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
