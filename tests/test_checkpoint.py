@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from fvpm.cases import load_case_config
+from fvpm.config import config_to_toml
 from fvpm.output import checkpoint as ck
 from fvpm.output.checkpoint import (
     FORMAT_VERSION,
@@ -28,14 +29,14 @@ def test_round_trip_is_exact(tmp_path):
     data = arrays()
     extra = {"dt_next": 0.1 + 0.2, "next_output": 1.0 / 3.0, "snapshots": [[0, 0.0]]}
     path = write_checkpoint(tmp_path / "c.h5",
-                            data, 1e-3 / 3.0, 12, config.as_toml(), extra)
+                            data, 1e-3 / 3.0, 12, config_to_toml(config), extra)
     got = read_checkpoint(path)
     assert got.t == 1e-3 / 3.0 and got.step == 12 and got.extra == extra
     assert set(got.arrays) == set(data)
     for name, value in data.items():
         assert got.arrays[name].dtype == value.dtype
         np.testing.assert_array_equal(got.arrays[name], value)
-    assert got.config_toml == config.as_toml()
+    assert got.config_toml == config_to_toml(config)
     with h5py.File(path) as f:
         assert f.attrs["format_version"] == FORMAT_VERSION
     assert [p.name for p in tmp_path.iterdir()] == ["c.h5"]

@@ -5,18 +5,18 @@ import tomllib
 
 import pytest
 
-from fvpm.cases import CASES, load_case_config
-from fvpm.config import ConfigError, to_toml
+from fvpm.cases import CASES, SCENES, load_case_config
+from fvpm.config import ConfigError, config_to_toml, to_toml
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.parametrize("case", sorted([*CASES, *SCENES]))
 def test_every_bundled_config_round_trips_through_toml(tmp_path, case):
-    """Config.as_toml() is a case file that `fvpm run` accepts and that resolves to the same
-    configuration, floats bit for bit."""
+    """config_to_toml (what checkpoints record) is a case file that `fvpm run` accepts and
+    that resolves to the same configuration, floats bit for bit."""
     config = load_case_config(case, ["numerics.cfl=0.1234567890123456789",
                                       "run.checkpoint_interval=1e-3"])
     path = tmp_path / "case.toml"
-    path.write_text(config.as_toml())
+    path.write_text(config_to_toml(config))
     again = load_case_config(str(path))
     assert again.as_dict() == config.as_dict()
     assert again.numerics.cfl == 0.1234567890123456789 and again.run.checkpoint_interval == 1e-3

@@ -19,14 +19,13 @@ import numpy as np
 import pytest
 
 import fvpm
-from fvpm.cases import run_case
+from fvpm.cases import SCENES, run_case
 from fvpm.cli import main
 from fvpm.output.checkpoint import latest_checkpoint, list_checkpoints, read_checkpoint
 from fvpm.solver.driver import SimulationFailure
 from fvpm.solver.integrator import Model
 
-CASE = ["run.t_end=1.5e-3", "run.checkpoint_interval=3e-4", "run.snapshot_interval=5e-4",
-        "case.spacing=4e-4"]
+CASE = ["run.t_end=1.5e-3", "run.checkpoint_interval=3e-4", "run.snapshot_interval=5e-4"]
 
 
 def cli_set(overrides):
@@ -34,9 +33,19 @@ def cli_set(overrides):
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
+def drop(tmp_path_factory):
+    """The bundled free-drop scene on a coarser lattice (81 particles instead of 251)."""
+    text = SCENES["free-drop"].read_text()
+    assert text.count("spacing = 2.5e-4") == 1
+    path = tmp_path_factory.mktemp("scene") / "coarse-drop.toml"
+    path.write_text(text.replace("spacing = 2.5e-4", "spacing = 4.0e-4"))
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory, drop):
     out = tmp_path_factory.mktemp("reference")
-    run_case("free-drop", out, CASE)
+    run_case(drop, out, CASE)
     return out
 
 
@@ -74,9 +83,9 @@ def test_reference_run_layout(reference):
     assert [float(r.split(",")[0]) for r in rows] == [0.0, 5e-4, 2 * 5e-4, 1.5e-3]
 
 
-def test_restart_after_max_steps_stop_is_bit_identical(reference, tmp_path, capsys):
+def test_restart_after_max_steps_stop_is_bit_identical(reference, drop, tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["run", "free-drop", "--out", str(out), "-q",
+    assert main(["run", drop, "--out", str(out), "-q",
                  *cli_set(CASE + ["run.max_steps=13"])]) == 0
     stopped = json.loads((out / "summary.json").read_text())
     assert stopped["status"] == "stopped"
@@ -85,12 +94,12 @@ def test_restart_after_max_steps_stop_is_bit_identical(reference, tmp_path, caps
     assert_same_run(reference, out)
 
 
-def test_sigkill_then_restart_is_bit_identical(reference, tmp_path):
+def test_sigkill_then_restart_is_bit_identical(reference, drop, tmp_path):
     """A run killed by SIGKILL right after its first checkpoint keeps status 'running'; the
     rows and snapshots it wrote after that checkpoint are replaced by the restart."""
     out = tmp_path / "run"
     env = dict(os.environ, PYTHONPATH=str(Path(fvpm.__file__).parents[1]))
-    proc = subprocess.Popen([sys.executable, "-m", "fvpm", "run", "free-drop", "--out",
+    proc = subprocess.Popen([sys.executable, "-m", "fvpm", "run", drop, "--out",
                              str(out), "-q", *cli_set(CASE)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
@@ -106,7 +115,7 @@ def test_sigkill_then_restart_is_bit_identical(reference, tmp_path):
     assert_same_run(reference, out)
 
 
-def test_interrupt_leaves_a_checkpoint_to_restart_from(reference, tmp_path, monkeypatch):
+def test_interrupt_leaves_a_checkpoint_to_restart_from(reference, drop, tmp_path, monkeypatch):
     """SIGTERM/Ctrl-C (here: the StopRequest flag raised after step 8) stops after that step
     with a checkpoint of it; the restart completes the run bit for bit."""
     from fvpm import run_control
@@ -125,7 +134,7 @@ def test_interrupt_leaves_a_checkpoint_to_restart_from(reference, tmp_path, monk
     with run_control.StopRequest():
         with pytest.raises(run_control.RunInterrupted, match="SIGTERM received: stopped after "
                                                              "step 8"):
-            run_case("free-drop", out, CASE)
+            run_case(drop, out, CASE)
     monkeypatch.setattr(Model, "advance", original)
     assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
     assert read_checkpoint(latest_checkpoint(out)).step == 8
@@ -179,11 +188,11 @@ def _sabotage(monkeypatch, at_call, change):
                                                                 ev.density))),
      "density of particle 5 is not positive (-2.5 kg/m³)"),
 ])
-def test_unphysical_state_fails_naming_time_step_particle_quantity(tmp_path, monkeypatch,
+def test_unphysical_state_fails_naming_time_step_particle_quantity(tmp_path, monkeypatch, drop,
                                                                   change, message):
     _sabotage(monkeypatch, 9, change)
     with pytest.raises(SimulationFailure) as info:
-        run_case("free-drop", tmp_path, CASE)
+        run_case(drop, tmp_path, CASE)
     text = str(info.value)
     assert text.startswith("t = ") and text.endswith(f", step 9: {message}")
     doc = json.loads((tmp_path / "summary.json").read_text())
@@ -192,7 +201,7 @@ def test_unphysical_state_fails_naming_time_step_particle_quantity(tmp_path, mon
     assert read_checkpoint(latest_checkpoint(tmp_path)).step == 6        # kept
 
 
-def test_collapsing_time_step_fails(tmp_path, monkeypatch):
+def test_collapsing_time_step_fails(tmp_path, monkeypatch, drop):
     original = Model.time_step
     calls = {"n": 0}
 
@@ -204,23 +213,21 @@ def test_collapsing_time_step_fails(tmp_path, monkeypatch):
     monkeypatch.setattr(Model, "time_step", time_step)
     with pytest.raises(SimulationFailure, match=r"step 3: time step of particle \d+: the "
                                                 r"stable step .* fell below 0.001 × its initial"):
-        run_case("free-drop", tmp_path, CASE)
+        run_case(drop, tmp_path, CASE)
 
 
-def test_blow_up_at_cfl_1_is_caught_with_a_warning_first(tmp_path):
+def test_blow_up_at_cfl_1_is_caught_with_a_warning_first(tmp_path, drop):
     """free-drop at numerics.cfl = 1 goes unstable: the density warning comes first, then the
     run fails naming the particle (measured: step 18, a negative mass)."""
     with pytest.raises(SimulationFailure, match=r"step \d+: \w+ of particle \d+ is not"):
-        run_case("free-drop", tmp_path, ["numerics.cfl=1.0", "run.t_end=5e-3",
-                                         "case.spacing=4e-4"])
+        run_case(drop, tmp_path, ["numerics.cfl=1.0", "run.t_end=5e-3"])
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert doc["status"] == "failed"
     assert any(w.startswith("density variation") for w in doc["warnings"])
 
 
-def test_mach_warning(tmp_path):
-    out = run_case("free-drop", tmp_path, ["fluid.sound_speed=1e-3", "run.t_end=4e-4",
-                                           "case.spacing=4e-4"])
+def test_mach_warning(tmp_path, drop):
+    out = run_case(drop, tmp_path, ["fluid.sound_speed=1e-3", "run.t_end=4e-4"])
     assert out["status"] == "completed"
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert len(doc["warnings"]) >= 1 and doc["warnings"][0].startswith("Mach number ")
@@ -228,14 +235,13 @@ def test_mach_warning(tmp_path):
     assert "Mach number" in (tmp_path / "run.log").read_text()
 
 
-def test_snapshot_fields(tmp_path):
+def test_snapshot_fields(tmp_path, drop):
     """Every field a user inspects, with its type; the surface-tension forces sum to zero
     (pairwise, eq 29: measured |Σ F| / Σ|F| ≈ 1e-17) and pull the surface inwards."""
     vtk = pytest.importorskip("vtk")
     from vtk.util.numpy_support import vtk_to_numpy
 
-    run_case("free-drop", tmp_path, ["run.t_end=1e-4", "case.spacing=4e-4",
-                                     "fluid.surface_tension=0.072"])
+    run_case(drop, tmp_path, ["run.t_end=1e-4", "fluid.surface_tension=0.072"])
     reader = vtk.vtkXMLPolyDataReader()
     reader.SetFileName(str(tmp_path / "snapshots" / "particles_0000000.vtp"))
     reader.Update()

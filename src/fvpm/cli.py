@@ -1,5 +1,5 @@
-"""Command line: ``fvpm run``, ``fvpm restart``, ``fvpm geometry``, ``fvpm partition`` (the only
-module that prints).
+"""Command line: ``fvpm run``, ``restart``, ``cases``, ``show``, ``report``, ``geometry``,
+``partition`` (the only module that prints).
 
 Every failure ends in one line on stderr and a non-zero exit status, never a traceback:
 2 for bad input (arguments, configuration, output folder), 1 for a run that failed (its
@@ -66,8 +66,8 @@ def _parser():
     _common_args(p, suppress=False)
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("run", help="run a bundled case or a TOML case file")
-    r.add_argument("case", help="bundled case name (see fvpm.cases.CASES: rotating-ball, "
-                                "taylor-green, free-drop, ...) or a TOML file with "
+    r.add_argument("case", help="bundled case name (see `fvpm cases`), a scene file "
+                                "(TOML with [[body]] tables) or a TOML file with "
                                 "[case] name = ...")
     r.add_argument("--out", default=None, help="output folder (default runs/CASE)")
     r.add_argument("--overwrite", action="store_true",
@@ -81,6 +81,7 @@ def _parser():
                     help="change run.t_end, run.max_steps or run.checkpoint_interval "
                          "(repeatable)")
     _common_args(rs, suppress=True)
+    _scene_commands(sub)
     g = sub.add_parser("geometry", help="exact geometry of a cubic lattice: statistics and checks")
     _lattice_args(g)
     _common_args(g, suppress=True)
@@ -92,6 +93,51 @@ def _parser():
     q.add_argument("--png", default="partition.png", help="picture to write (default partition.png)")
     _common_args(q, suppress=True)
     return p
+
+
+def _scene_commands(sub):
+    """The subcommands of case files and run folders: cases, show, report."""
+    sub.add_parser("cases", help="list the bundled cases, one line each")
+    s = sub.add_parser("show", help="print a case's resolved configuration as TOML that "
+                                    "`fvpm run` accepts (or the case-file reference)")
+    s.add_argument("case", nargs="?", help="bundled case name or TOML file")
+    s.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one input before printing (repeatable)")
+    s.add_argument("--reference", action="store_true",
+                   help="print the case-file reference (every key: meaning, unit, default, "
+                        "allowed range) as Markdown")
+    r = sub.add_parser("report", help="plots and a Markdown page of a run folder "
+                                      "(DIR/report/report.md)")
+    r.add_argument("dir", help="output folder of a run (holds summary.json, diagnostics.csv)")
+
+
+def _cases(args) -> int:
+    from fvpm.cases import case_descriptions
+
+    table = case_descriptions()
+    width = max(len(k) for k in table)
+    for name, text in table.items():
+        print(f"{name:<{width}}  {text}")
+    return 0
+
+
+def _show(args) -> int:
+    if args.reference:
+        from fvpm.case_reference import reference_markdown
+        print(reference_markdown(), end="")
+        return 0
+    if not args.case:
+        raise ValueError("fvpm show: give a case (see `fvpm cases`) or --reference")
+    from fvpm.cases import load_case_config
+    from fvpm.config import config_to_toml
+    print(config_to_toml(load_case_config(args.case, args.overrides)), end="")
+    return 0
+
+
+def _report(args) -> int:
+    from fvpm.output.report import write_report
+    print(f"wrote {write_report(args.dir)}")
+    return 0
 
 
 def _geometry(args) -> int:
@@ -324,7 +370,8 @@ def main(argv=None) -> int:
     try:
         _set_threads(args.threads)
         return {"geometry": _geometry, "partition": _partition, "run": _run,
-                "restart": _restart}[args.command](args)
+                "restart": _restart, "cases": _cases, "show": _show,
+                "report": _report}[args.command](args)
     except BaseException as exc:  # noqa: BLE001 - the CLI turns every failure into one line
         if isinstance(exc, SystemExit):
             raise

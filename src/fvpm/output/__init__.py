@@ -5,6 +5,7 @@
 * :class:`Progress` — rate-limited progress lines through :mod:`logging`.
 * :func:`write_checkpoint` / :func:`read_checkpoint` / :func:`latest_checkpoint` — HDF5
   checkpoints of the full state (see :mod:`fvpm.output.checkpoint`).
+* :func:`write_report` — plots and a Markdown page of a run folder (:mod:`fvpm.output.report`).
 """
 
 from fvpm.output.checkpoint import (
@@ -14,8 +15,9 @@ from fvpm.output.checkpoint import (
     read_checkpoint,
     write_checkpoint,
 )
+from fvpm.output.report import write_report
 from fvpm.output.run_output import Progress, RunOutput
 from fvpm.output.vtk import write_pvd, write_vtp
 
-__all__ = ["RunOutput", "Progress", "write_vtp", "write_pvd", "Checkpoint", "CheckpointError",
-           "write_checkpoint", "read_checkpoint", "latest_checkpoint"]
+__all__ = ["RunOutput", "Progress", "write_vtp", "write_pvd", "write_report", "Checkpoint",
+           "CheckpointError", "write_checkpoint", "read_checkpoint", "latest_checkpoint"]
