@@ -20,6 +20,7 @@ table below also carries each key's unit and meaning: the reference page
 """
 
 import copy
+import difflib
 import json
 import math
 import re
@@ -78,11 +79,13 @@ class NumericsConfig:
 @dataclass(frozen=True)
 class RunConfig:
     """t_end [s]; output_interval [s] between diagnostics rows; snapshot_interval [s] between
-    particle snapshots (0 = first and last only); max_steps: hard stop."""
+    particle snapshots (0 = first and last only); checkpoint_interval [s] of simulated time
+    between checkpoints (0 = only at the end); max_steps: hard stop."""
 
     t_end: float = 1.0
     output_interval: float = 0.01
     snapshot_interval: float = 0.1
+    checkpoint_interval: float = 0.0
     max_steps: int = 10_000_000
 
 
@@ -193,6 +196,9 @@ _RULES = {
         "snapshot_interval": Rule(float, *_NONNEG, "s",
                                   "simulated time between particle snapshots (0: first and "
                                   "last only)"),
+        "checkpoint_interval": Rule(float, *_NONNEG, "s",
+                                    "simulated time between checkpoints (0: only at the end "
+                                    "of the run)"),
         "max_steps": Rule(int, lambda v: v >= 1, ">= 1", "-", "hard stop after this many steps"),
     },
 }
@@ -235,17 +241,28 @@ def _coerce(source, key, value, kind):
     raise TypeError(kind)
 
 
+def _did_you_mean(word: str, candidates, prefix: str = "") -> str:
+    """' (did you mean 'x'?)' for the nearest candidate by difflib's ratio, or ''."""
+    close = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean {prefix + close[0]!r}?)" if close else ""
+
+
 def _merge(base: dict, update: dict, source: str, sources: dict, prefix=""):
     for key, value in update.items():
         name = f"{prefix}{key}"
         if isinstance(value, dict):
             if key not in base or not isinstance(base[key], dict):
-                raise ConfigError(f"{source}: unknown table [{name}]")
+                tables = [k for k in base if isinstance(base[k], dict)]
+                raise ConfigError(f"{source}: unknown table [{name}]"
+                                  + _did_you_mean(key, tables, prefix)
+                                  + f" (tables: {', '.join(sorted(tables))})")
             _merge(base[key], value, source, sources, prefix=f"{name}.")
         else:
             if key not in base or isinstance(base[key], dict):
-                known = ", ".join(sorted(k for k in base if not isinstance(base[k], dict)))
-                raise ConfigError(f"{source}: unknown key {name!r} (known: {known})")
+                keys = [k for k in base if not isinstance(base[k], dict)]
+                raise ConfigError(f"{source}: unknown key {name!r}"
+                                  + _did_you_mean(key, keys, prefix)
+                                  + f" (known: {', '.join(sorted(keys))})")
             base[key] = value
             sources[name] = source
 
@@ -262,6 +279,9 @@ def parse_override(text: str) -> dict:
     parts = key.split(".")
     if len(parts) != 2 or not all(parts):
         raise ConfigError(f"--set {text!r}: the key must be table.key, e.g. numerics.order")
+    if parts == ["case", "name"]:
+        raise ConfigError(f"--set {text!r}: the case is chosen by the positional argument "
+                          "(fvpm run CASE), not by case.name")
     return {parts[0]: {parts[1]: value}}
 
 
@@ -295,7 +315,7 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
                 data = tomllib.load(fh)
         except OSError as exc:
             raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
-        except tomllib.TOMLDecodeError as exc:
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise ConfigError(f"{path}: not valid TOML ({exc})") from None
         data.get("case", {}).pop("name", None)
         _merge(tree, data, str(path), sources)

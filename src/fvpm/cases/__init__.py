@@ -16,11 +16,15 @@ from fvpm.cases import (
     static_drop,
     taylor_green,
 )
-from fvpm.config import Config, ConfigError, Rule, build_config
+from fvpm.config import Config, ConfigError, Rule, _did_you_mean, build_config
 from fvpm.scene import WALLS_NOT_SUPPORTED, scene_config
 
 __all__ = ["CASES", "SCENES", "case_descriptions", "load_case_config", "run_case",
-           "read_toml"]
+           "read_toml", "restart_case", "RESTART_KEYS"]
+
+#: The inputs a restart may change (--set): the run continues with the same physics and
+#: numerics, so everything else comes from the checkpoint.
+RESTART_KEYS = ("run.t_end", "run.max_steps", "run.checkpoint_interval")
 
 CASES = {m.NAME: m for m in (rotating_ball, taylor_green, static_drop,
                                 oscillating_drop, cube_drop, cube_drop.coarse)}
@@ -44,7 +48,7 @@ def read_toml(path) -> dict:
             return tomllib.load(fh)
     except OSError as exc:
         raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: not valid TOML ({exc})") from None
 
 
@@ -79,11 +83,12 @@ def load_case_config(case_or_file: str, overrides=()) -> Config:
         if name not in CASES:
             raise ConfigError(f"{path}: case.name = {name!r}: must be one of "
                               f"{sorted([*CASES, *SCENES])} (or the file must be a scene, "
-                              "with [[body]] tables)")
+                              "with [[body]] tables)" + _did_you_mean(str(name), [*CASES, *SCENES]))
         file = path
     else:
         raise ConfigError(f"case {case_or_file!r}: not a bundled case "
-                          f"({', '.join(sorted([*CASES, *SCENES]))}) nor a TOML file")
+                          f"({', '.join(sorted([*CASES, *SCENES]))}) nor a TOML file"
+                          + _did_you_mean(case_or_file, [*CASES, *SCENES]))
     mod = CASES[name]
     defaults = {k: v[0] for k, v in mod.PARAMS.items()}
     rules = {k: Rule(*v[1:]) for k, v in mod.PARAMS.items()}
@@ -97,3 +102,40 @@ def run_case(case_or_file: str, out_dir, overrides=()) -> dict:
     if config.scene is not None:
         return scene.run(config, Path(out_dir))
     return CASES[config.case].run(config, Path(out_dir))
+
+
+def restart_case(run_dir, overrides=()) -> dict:
+    """Continue the run in ``run_dir`` from its latest checkpoint, in the same folder, with
+    the configuration the checkpoint holds (``overrides`` may change only RESTART_KEYS).
+    Returns the summary dict. ConfigError (one line) when there is no usable checkpoint."""
+    import tempfile
+
+    from fvpm.cases.common import resuming
+    from fvpm.config import parse_override
+    from fvpm.output.checkpoint import CheckpointError, latest_checkpoint, read_checkpoint
+
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise ConfigError(f"{run_dir}: no such run folder")
+    for text in overrides:
+        (table, body), = parse_override(text).items()
+        key = f"{table}.{next(iter(body))}"
+        if key not in RESTART_KEYS:
+            raise ConfigError(f"--set {text}: a restart continues the same run; only "
+                              f"{', '.join(RESTART_KEYS)} can change")
+    path = latest_checkpoint(run_dir)
+    if path is None:
+        raise ConfigError(f"{run_dir}: no checkpoint in {run_dir / 'checkpoints'} (a run writes "
+                          "one at the end and every run.checkpoint_interval seconds)")
+    try:
+        checkpoint = read_checkpoint(path)
+    except CheckpointError as exc:
+        raise ConfigError(str(exc)) from None
+    with tempfile.TemporaryDirectory() as tmp:
+        toml = Path(tmp) / f"{path.stem}.toml"
+        toml.write_text(checkpoint.config_toml, encoding="utf-8")
+        config = load_case_config(str(toml), overrides)
+    with resuming(checkpoint):
+        if config.scene is not None:
+            return scene.run(config, run_dir)
+        return CASES[config.case].run(config, run_dir)
