@@ -19,8 +19,9 @@ import numpy as np
 import pytest
 
 import fvpm
-from fvpm.cases import SCENES, run_case
+from fvpm.cases import SCENES, load_case_config, run_case
 from fvpm.cli import main
+from fvpm.config import ConfigError
 from fvpm.output.checkpoint import latest_checkpoint, list_checkpoints, read_checkpoint
 from fvpm.solver.driver import SimulationFailure
 from fvpm.solver.integrator import Model
@@ -216,14 +217,26 @@ def test_collapsing_time_step_fails(tmp_path, monkeypatch, drop):
         run_case(drop, tmp_path, CASE)
 
 
-def test_blow_up_at_cfl_1_is_caught_with_a_warning_first(tmp_path, drop):
+def test_blow_up_at_cfl_1_is_caught_with_a_warning_first(tmp_path, drop, monkeypatch):
     """free-drop at numerics.cfl = 1 goes unstable: the density warning comes first, then the
-    run fails naming the particle (measured: step 18, a negative mass)."""
+    run fails naming the particle (measured: step 18, a negative mass). The configuration
+    refuses such a CFL number for AUSM+-up (constants.CFL_MAX), so the limit is lifted here to
+    exercise the crash detection on a genuine blow-up."""
+    import fvpm.config
+    monkeypatch.setitem(fvpm.config.CFL_MAX, "ausm+up", 1.0)
     with pytest.raises(SimulationFailure, match=r"step \d+: \w+ of particle \d+ is not"):
         run_case(drop, tmp_path, ["numerics.cfl=1.0", "run.t_end=5e-3"])
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert doc["status"] == "failed"
     assert any(w.startswith("density variation") for w in doc["warnings"])
+
+
+def test_cfl_above_the_measured_stability_limit_is_refused(drop):
+    with pytest.raises(ConfigError, match=r"numerics\.cfl = 0\.7: must be <= 0\.55 with "
+                                          r"numerics\.flux = 'ausm\+up'"):
+        load_case_config(drop, ["numerics.cfl=0.7"])
+    assert load_case_config(drop, ["numerics.cfl=0.9", "numerics.flux='rusanov'"]).numerics.cfl \
+        == 0.9
 
 
 def test_mach_warning(tmp_path, drop):

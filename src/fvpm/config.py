@@ -30,6 +30,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Callable, NamedTuple
 
+from fvpm.constants import CFL_MAX
 from fvpm.options import FLUXES, GEOMETRY_UPDATES, INTEGRATORS, LIMITERS
 
 __all__ = ["Config", "FluidConfig", "NumericsConfig", "RunConfig", "ConfigError", "Rule",
@@ -168,7 +169,8 @@ _RULES = {
                         "slope limiter of the second-order reconstruction"),
         "integrator": Rule(str, *_one_of(INTEGRATORS), "-",
                            "explicit strong-stability-preserving Runge–Kutta scheme"),
-        "cfl": Rule(float, lambda v: 0.0 < v <= 1.0, "in (0, 1]", "-",
+        "cfl": Rule(float, lambda v: 0.0 < v <= 1.0,
+                    f"in (0, 1], and <= {CFL_MAX['ausm+up']} with flux 'ausm+up'", "-",
                     "acoustic Courant number of the adaptive time step"),
         "viscous_factor": Rule(float, lambda v: 0.0 < v <= 0.5, "in (0, 0.5]", "-",
                                "safety factor of the viscous time-step limit"),
@@ -333,11 +335,17 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
         return out
 
     params = check("case", case_rules)
+    numerics = NumericsConfig(**check("numerics", _RULES["numerics"]))
+    if numerics.cfl > CFL_MAX[numerics.flux]:
+        src = sources.get("numerics.cfl", "defaults")
+        raise ConfigError(f"{src}: numerics.cfl = {numerics.cfl!r}: must be <= "
+                          f"{CFL_MAX[numerics.flux]} with numerics.flux = {numerics.flux!r} "
+                          "(its measured stability limit, see fvpm.constants.CFL_MAX)")
     return Config(
         case=case,
         case_params=MappingProxyType(params),
         fluid=FluidConfig(**check("fluid", _RULES["fluid"])),
-        numerics=NumericsConfig(**check("numerics", _RULES["numerics"])),
+        numerics=numerics,
         run=RunConfig(**check("run", _RULES["run"])),
         source=str(file) if file is not None else "defaults",
     )

@@ -17,6 +17,7 @@ __all__ = [
     "FIT_OMEGA_TOL",
     "PLOT_UNIFORM_PRESSURE_SPAN",
     "RESORT_DISORDER",
+    "CFL_MAX",
     "DT_COLLAPSE_FRACTION",
     "MACH_WARNING",
     "DENSITY_VARIATION_WARNING",
@@ -95,3 +96,10 @@ MACH_WARNING = 0.3
 #: Relative density variation max|ρ_i/ρ0 − 1| above which the run warns ("a few per cent":
 #: the weakly compressible model assumes it small; raise fluid.sound_speed if it is not).
 DENSITY_VARIATION_WARNING = 0.03
+
+#: Largest accepted acoustic CFL number (numerics.cfl) per interface flux. Measured with
+#: `python benchmarks/stability_scan.py` (free-drop, 251 particles, 5 ms, bisection to 0.014):
+#: AUSM+-up is stable up to 0.59 (order 1) and 0.61 (order 2) with the mid-step geometry, 0.58
+#: and 0.59 with the geometry at every stage, and blows up above; Rusanov is stable at 1.0 in
+#: all four. The limit keeps a margin below the smallest measured value.
+CFL_MAX = {"ausm+up": 0.55, "rusanov": 1.0}
