@@ -20,6 +20,8 @@ import subprocess
 import sys
 import time
 
+SPACING = 2.5e-4     # particle spacing [m] of the water block
+
 
 def _rss_mb() -> float:
     """Peak resident memory of this process so far [MB] (Linux reports kB)."""
@@ -41,7 +43,7 @@ def child(n: int, steps: int) -> dict:
     from fvpm.solver import Model
 
     config = load_case_config("free-drop")
-    dx = config.param("spacing")
+    dx = SPACING
     small = cubic_lattice(4, dx, 1.2, jitter=0.05, seed=1)      # compile before measuring
     model = Model(config, reference_spacing=dx)
     s = model.prepare(fluid_state(*small, config.fluid.density, np.zeros_like(small[0])))

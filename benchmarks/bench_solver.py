@@ -36,6 +36,9 @@ GEOMETRY_PARTS = ("neighbours", "geometry", "assembly")
 PARTS = ("sort", "neighbours", "geometry", "assembly", "fluxes", "surface_tension",
          "integration")
 
+SPACING = 2.5e-4     # particle spacing [m] of the water block
+KERNEL_RATIO = 1.2   # r/Δx: 56 neighbours in the bulk
+
 
 def _run(config, state, steps, dx):
     model = Model(config, reference_spacing=dx)
@@ -76,8 +79,8 @@ def main(argv=None):
                                                 f"numerics.flux='{args.flux}'",
                                                 f"numerics.geometry_update='{update}'",
                                                 f"fluid.surface_tension={args.surface_tension}"])
-        dx = config.param("spacing")
-        centres, radii = cubic_lattice(args.n, dx, config.param("kernel_ratio"), jitter=0.05,
+        dx = SPACING
+        centres, radii = cubic_lattice(args.n, dx, KERNEL_RATIO, jitter=0.05,
                                        seed=1)
         state = fluid_state(centres, radii, config.fluid.density, np.zeros_like(centres))
         results[update] = _run(config, state, args.steps, dx)

@@ -41,6 +41,8 @@ from pathlib import Path
 
 SUPPORT = 2.6        # kernel support of PySPH's dam_break_3d in units of Δx (2h, h = 1.3 Δx)
 
+SPACING = 2.5e-4     # particle spacing [m] of the water block
+
 
 def interior_neighbours(reach: float) -> int:
     """Points of a cubic lattice (spacing 1) within distance < reach of a lattice point."""
@@ -92,7 +94,7 @@ def fvpm_child(n: int, steps: int, threads: int) -> dict:
 
     numba.set_num_threads(threads)
     config = load_case_config("free-drop")
-    dx = config.param("spacing")
+    dx = SPACING
     centres, radii = cubic_lattice(n, dx, SUPPORT / 2.0, jitter=0.05, seed=1)
     model = Model(config, reference_spacing=dx)
     state = model.prepare(fluid_state(centres, radii, config.fluid.density,

@@ -46,7 +46,7 @@ def main(argv=None):
     args = p.parse_args(argv)
     logging.disable(logging.WARNING)
     base = args.overrides + [f"run.t_end={args.t_end}", f"run.output_interval={args.t_end / 10}",
-                             f"run.snapshot_interval=0.0"]
+                             "run.snapshot_interval=0.0"]
     print(f"case {args.case}, t_end {args.t_end} s, scanning {args.key}", flush=True)
     print(f"{'flux':<10}{'order':>6}{'geometry':>13}{'stable':>9}{'unstable':>10}", flush=True)
     for flux, order, update in itertools.product(FLUXES, args.orders, GEOMETRY_UPDATES):
