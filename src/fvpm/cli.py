@@ -7,6 +7,7 @@ traceback is in DIR/run.log and DIR/summary.json), 130 for a run stopped by Ctrl
 """
 
 import argparse
+import contextlib
 import logging
 import shutil
 import sys
@@ -82,6 +83,17 @@ def _parser():
                          "(repeatable)")
     _common_args(rs, suppress=True)
     _scene_commands(sub)
+    v = sub.add_parser("validate", help="run the validation cases and write one table of "
+                                        "measured against reference values")
+    v.add_argument("--quick", action="store_true",
+                   help="reduced resolutions, no cube drops (about a quarter of an hour)")
+    v.add_argument("--out", default="runs/validation",
+                   help="output folder (default runs/validation)")
+    v.add_argument("--cases", nargs="+", default=None, metavar="CASE",
+                   help="a subset of the validation cases")
+    v.add_argument("--overwrite", action="store_true",
+                   help="replace earlier validation runs in --out")
+    _common_args(v, suppress=True)
     g = sub.add_parser("geometry", help="exact geometry of a cubic lattice: statistics and checks")
     _lattice_args(g)
     _common_args(g, suppress=True)
@@ -131,6 +143,25 @@ def _show(args) -> int:
     from fvpm.cases import load_case_config
     from fvpm.config import config_to_toml
     print(config_to_toml(load_case_config(args.case, args.overrides)), end="")
+    return 0
+
+
+def _validate(args) -> int:
+    from fvpm.validate import validate
+
+    out = Path(args.out)
+    if (out / "validation.json").exists() and not args.overwrite:
+        raise ValueError(f"--out {out}: holds an earlier validation (validation.json); choose "
+                         "another folder or give --overwrite to replace it")
+    if args.overwrite and out.exists():
+        shutil.rmtree(out)
+    checks = validate(out, quick=args.quick, cases=args.cases, log=log.info)
+    missed = [c for c in checks if c.met is False]
+    if not args.quiet:
+        for c in checks:
+            mark = {True: "met", False: "MISSED", None: ""}[c.met]
+            print(f"{c.case:<18} {c.quantity:<52} {c.measured:>12.4g}  {c.target:<16} {mark}")
+    print(f"wrote {out / 'validation.md'}: {len(checks)} checks, {len(missed)} targets missed")
     return 0
 
 
@@ -233,7 +264,7 @@ def _run(args) -> int:
     log.info("fvpm run %s: output in %s", config.case, out)
     if not kernels_cached():
         log.info("compiling numba kernels (first run only, about a minute on 2 cores)...")
-    with StopRequest():
+    with StopRequest(), _report_after(out):
         summary = run_case(args.case, out, args.overrides)
     if not args.quiet:
         _print_results(summary.get("results", {}), summary.get("references", {}))
@@ -251,13 +282,28 @@ def _restart(args) -> int:
     out = Path(args.dir)
     if not kernels_cached():
         log.info("compiling numba kernels (first run only, about a minute on 2 cores)...")
-    with StopRequest():
+    with StopRequest(), _report_after(out):
         args.out_folder = out
         summary = restart_case(out, args.overrides)
     if not args.quiet:
         _print_results(summary.get("results", {}), summary.get("references", {}))
     log.info("wrote %s (status %s)", out / "summary.json", _status(out))
     return 0
+
+
+@contextlib.contextmanager
+def _report_after(out: Path):
+    """Write the run's report (plots and report.md) when the run ends, also when it fails or
+    is interrupted; a report that cannot be written is a warning, not a second error."""
+    from fvpm.output.report import ReportError, write_report
+    try:
+        yield
+    finally:
+        if (out / "summary.json").exists():
+            try:
+                log.info("wrote %s", write_report(out))
+            except (ReportError, OSError) as exc:
+                log.warning("no report: %s", exc)
 
 
 def _status(out: Path) -> str:
@@ -371,7 +417,7 @@ def main(argv=None) -> int:
         _set_threads(args.threads)
         return {"geometry": _geometry, "partition": _partition, "run": _run,
                 "restart": _restart, "cases": _cases, "show": _show,
-                "report": _report}[args.command](args)
+                "report": _report, "validate": _validate}[args.command](args)
     except BaseException as exc:  # noqa: BLE001 - the CLI turns every failure into one line
         if isinstance(exc, SystemExit):
             raise

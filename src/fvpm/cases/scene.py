@@ -4,8 +4,7 @@ t_end, with the results every scene has, whatever its bodies do.
 Without walls every internal force (pressure, viscous and surface-tension fluxes) acts
 pairwise with opposite signs, so the total momentum must follow P(0) + M g t to round-off
 and the mass must stay constant to round-off: summary.json holds both drifts and the final
-momentum and centre-of-mass velocity beside these references. The run ends with the report
-(report/report.md, fvpm.output.report).
+momentum and centre-of-mass velocity beside these references.
 """
 
 from pathlib import Path
@@ -22,8 +21,6 @@ DESCRIPTION = "a scene file: fluid bodies in TOML, with conservation results"
 def run(config, out_dir: Path) -> dict:
     """Run the scene of ``config`` into out_dir; returns run_with_output's dict (case,
     results, references, rows, final state and evaluation)."""
-    from fvpm.output.report import write_report
-
     state, domain, spacing = scene_state(config)
     g = np.asarray(config.fluid.gravity)
     p0 = state.momentum.sum(axis=0)
@@ -40,7 +37,5 @@ def run(config, out_dir: Path) -> dict:
                 "mass_drift_relative_max": 1e-12, "momentum_drift_normalised_max": 1e-10}
         return res, refs
 
-    out = run_with_output(config, out_dir, state, analyse,
-                          domain=domain, reference_spacing=spacing)
-    write_report(out_dir)
-    return out
+    return run_with_output(config, out_dir, state, analyse, domain=domain,
+                           reference_spacing=spacing)
