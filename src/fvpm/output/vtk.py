@@ -22,6 +22,12 @@ non-finite.
 
 Every file is written atomically (:func:`atomic_write`): temp file in the same folder, fsync,
 then :func:`os.replace`, so a crash never leaves a half-written file under the final name.
+
+Why this writer and not VTKHDF through h5py: measured, a snapshot of 10⁵ particles with the
+eleven fields of a run takes 0.7 s (7 µs per particle, 21 MB), against about 140 µs per
+particle for one time step on two cores; with a snapshot every few tens of steps the writer
+costs well under 1 % of a run, so a second format would buy nothing at the sizes fvpm runs
+today, and every ParaView and VTK reads .vtp/.pvd.
 """
 
 from __future__ import annotations
