@@ -17,6 +17,12 @@ __all__ = [
     "FIT_OMEGA_TOL",
     "PLOT_UNIFORM_PRESSURE_SPAN",
     "RESORT_DISORDER",
+    "WALL_NORMAL_TOL",
+    "WALL_COINCIDENT_TOL",
+    "WALL_PARALLEL_TOL",
+    "DISC_IDENTICAL_TOL",
+    "DISC_TANGENT_TOL",
+    "LINE_PARALLEL_TOL",
 ]
 
 #: Two cap circles on one sphere whose planes agree to this (angle between axes and offset of
@@ -78,3 +84,37 @@ PLOT_UNIFORM_PRESSURE_SPAN = 1.0
 #: memory). Between steps it re-sorts them when more than this fraction of them are out of
 #: cell order; the order changes no result beyond round-off, only the speed.
 RESORT_DISORDER = 0.05
+
+#: A wall normal whose length differs from 1 by more than this is rejected as a typo (normals
+#: written with 16 digits are unit to ~2e-16); within it the normal is renormalised.
+WALL_NORMAL_TOL = 1e-12
+
+#: Two walls whose normals agree to this (1 − cos of their angle) and whose planes are closer
+#: than this times the largest radius are the same wall given twice (ValueError): it would count
+#: one solid surface twice.
+WALL_COINCIDENT_TOL = 1e-12
+
+#: Another wall whose normal makes |sin| below this with the normal of wall w is parallel to
+#: plane w: it leaves the plane whole or removes it (its clipping line would lie ~1e12 radii
+#: away, beyond any disc).
+WALL_PARALLEL_TOL = 1e-12
+
+#: Two discs on a wall plane whose centres and radii agree to this (relative to the larger
+#: radius) are the same disc, ordered symbolically (the later index is taken infinitesimally
+#: smaller, inside the other). Merging discs that truly differ by δ moves an area of ~δ ρ².
+#: Such discs come from balls at one (x, y) whose radii are given to round-off (~1e-16).
+DISC_IDENTICAL_TOL = 1e-12
+
+#: Two circles on a wall plane (or a circle and a clipping line) that cross with a half-angle φ,
+#: seen from the smaller circle, with sin φ below this are tangent (not crossing). The lens
+#: neglected has an area ~ ρ² φ³ ≤ 1e-18 ρ². The value must sit above the round-off noise of
+#: sin φ at an exact tangency, ~ (ε ρ_large / ρ_small)^½ ≈ 1e-8 (lattice layers at
+#: r/Δx = √3/2 make diagonal discs touch exactly where four circles cross).
+DISC_TANGENT_TOL = 1e-6
+
+#: Two clipping lines on a wall plane (the traces of two other walls) with |sin| of their angle
+#: below this are parallel: each lies wholly inside or outside the other's half-plane, and two
+#: that also coincide (offset below this times the largest disc radius) are ordered
+#: symbolically. Treating lines that cross at such an angle as parallel moves an area of at most
+#: this times ρ² over a disc of radius ρ.
+LINE_PARALLEL_TOL = 1e-12
