@@ -141,10 +141,33 @@ def test_circles_through_one_point():
         centres = np.stack([rho * np.cos(t), rho * np.sin(t), np.full(k, 0.6)], axis=1)
         s = against_reference(f"{k} circles through a point", centres, np.ones(k), FLOOR,
                               1e-13)
-        # measured 2.2e-15 (reference), 1.8e-15 (union), 6.7e-16 (symmetry)
+        # measured 2.0e-15 (reference), 1.8e-15 (union), 7.8e-16 (symmetry)
         assert_below("through a point: union", abs(
             s.sum() - disc_union_area(centres[:, :2], np.full(k, rho))), 1e-13)
         assert_below("through a point: symmetry", np.ptp(s), 1e-13)
+
+
+@pytest.mark.parametrize("ratio, tol", [(1e-3, 1e-12), (1e-5, 1e-11)])
+def test_tiny_disc_on_a_large_circle(ratio, tol):
+    # a disc of radius ρ_s = ratio·ρ_L across the circle of a disc of radius ρ_L = 10: its
+    # share keeps relative accuracy (arcs of the large circle are integrated from their
+    # chords); closed form s = πρ² − lens/2 in 50-digit arithmetic. Measured relative errors
+    # 1.5e-14 and 1.7e-13 (the data themselves, centres ~10 given to ε, fix the crossing
+    # points of the small circle only to ~ε ρ_L/ρ_s).
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 50
+    big, small = 10.0, 10.0 * ratio
+    centres = np.array([[0.0, 0.0, 1.0], [big, 0.3 * small, 0.5]])
+    radii = np.array([math.sqrt(big ** 2 + 1.0), math.sqrt(small ** 2 + 0.25)])
+    s = wall_shares(centres, radii, FLOOR)[:, 0]
+    rho = [mp.mpf(float(x)) for x in floor_rho(centres, radii)]
+    d = mp.mpf(float(np.hypot(*centres[1, :2])))
+    x1 = (d * d + rho[0] ** 2 - rho[1] ** 2) / (2 * d)
+    seg = [r * r * mp.acos(x / r) - x * mp.sqrt(r * r - x * x)
+           for r, x in ((rho[0], x1), (rho[1], d - x1))]
+    exact = [mp.pi * r * r - (seg[0] + seg[1]) / 2 for r in rho]
+    assert_below(f"tiny disc {ratio:g}: relative", max(
+        abs(float((s[k] - exact[k]) / exact[k])) for k in range(2)), tol)
 
 
 # --------------------------------------------------------------------------- lattice layers
@@ -156,13 +179,13 @@ def test_lattice_layer_on_a_floor(ratio):
     s = against_reference(f"layer {ratio:.3f}", centres, radii, walls, 1e-12)
     low = centres[:, 2] < 1
     rho = math.sqrt(ratio ** 2 - 0.25)
-    # measured 2.7e-15 (reference), 3.6e-15 (union, A ≈ 18–25)
+    # measured 2.7e-15 (reference), 7.1e-15 (union, A ≈ 18–25)
     assert_below("layer: union", abs(
         wetted_area(centres, radii, walls)[0] - disc_union_area(centres[low, :2],
                                                                 np.full(16, rho))), 1e-12)
     assert np.all(s[~low] == 0.0)
     layer = s[low, 0].reshape(4, 4)
-    # the symmetry group of the square maps shares onto shares; measured 8.9e-16
+    # the symmetry group of the square maps shares onto shares; measured 1.1e-15
     for image in (layer.T, layer[::-1], layer[:, ::-1]):
         assert_below("layer: symmetry", np.abs(image - layer).max(), 1e-13)
     if ratio == math.sqrt(3) / 2:
@@ -179,7 +202,7 @@ def test_jittered_layer(ratio):
     centres, radii, walls = block_on_floor(4, 4, 2, ratio, jitter=0.1, seed=7)
     s = against_reference(f"jittered layer {ratio:.3f}", centres, radii, walls, 1e-12)
     low = centres[:, 2] < radii
-    # measured 5.3e-15 (reference), 7.1e-15 (union)
+    # measured 6.2e-15 (reference), 1.1e-14 (union)
     assert_below("jittered layer: union", abs(s.sum() - disc_union_area(
         centres[low, :2], floor_rho(centres[low], radii[low]))), 1e-12)
 
@@ -204,7 +227,7 @@ def test_random_cluster_near_a_wall(seed):
     radii = rng.uniform(0.4, 1.3, n)
     centres[:, 2] = np.minimum(centres[:, 2], 0.95 * radii)
     s = against_reference("random cluster", centres, radii, FLOOR, 1e-12)
-    # measured 6.7e-15 (reference), 3.6e-15 (union)
+    # measured 6.7e-15 (reference), 5.3e-15 (union)
     assert_below("random cluster: union", abs(s.sum() - disc_union_area(
         centres[:, :2], floor_rho(centres, radii))), 1e-12)
 
@@ -257,7 +280,7 @@ def test_disc_through_the_corner_of_k():
     # with a second ball mirrored about x = y, the two shares on the floor are equal
     centres = np.array([[0.3, 0.4, math.sqrt(0.75)], [0.4, 0.3, math.sqrt(0.75)]])
     s = against_reference("through the corner", centres, np.ones(2), CORNER, 1e-13)
-    # measured 6.7e-16 (reference), 0 (mirror symmetry)
+    # measured 6.7e-16 (reference), 5.6e-17 (mirror symmetry)
     assert_below("through the corner: mirror", abs(s[0, 2] - s[1, 2]), 1e-13)
 
 
@@ -272,12 +295,12 @@ def test_block_in_a_box_edge_and_corner(ratio, walls):
     radii = np.full(27, ratio)
     s = against_reference(f"box {len(walls[0])} walls {ratio:.3f}", centres, radii, walls,
                           1e-12)
-    # measured 2.7e-15 (reference); by symmetry every wall of the corner sees the same
+    # measured 2.9e-15 (reference); by symmetry every wall of the corner sees the same
     # arrangement: measured 1.8e-15
     if len(walls[0]) == 3:
         assert_below("corner: equal wetted areas", np.ptp(s.sum(axis=0)), 1e-12)
     # the floor's wetted area: the union of the discs cut by the quadrant / half-plane, i.e.
-    # of the discs and their mirror images, divided by the group order; measured 3.6e-15
+    # of the discs and their mirror images, divided by the group order; measured 5.3e-15
     low = centres[:, 2] < 1
     c2 = centres[low, :2]
     images = [c2, c2 * [-1, 1]] if len(walls[0]) == 2 else [c2 * m for m in
@@ -378,7 +401,7 @@ def balls_and_walls(draw):
 def test_fuzzed_against_reference(case):
     centres, radii, walls = case
     s = against_reference("fuzz", centres, radii, walls, 1e-12)
-    # measured 2.7e-15 here; 1.9e-14 over 600 examples (the reference's own error ~3e-14)
+    # measured 3.1e-15 here; 1.9e-14 over 1200 examples (the reference's own error ~3e-14)
     assert np.all(s >= -1e-14)
 
 

@@ -17,8 +17,9 @@ sorted events that delimit the piece: an event sweep on every circle (crossings 
 other circles and the lines) and along every line (chords of the discs, crossings with the
 other lines), as the sphere kernel does (:mod:`fvpm.geometry.sphere`). The origin o is the
 centre of disc i; an arc of circle c from X_0 to X_1 gives
-∫ ω = ½ ρ_c² Δt + ½ (c − o) × (X_1 − X_0) and a segment ½ (X_0 − o) × (X_1 − o), all O(ρ²):
-round-off stays ~ε ρ².
+∫ ω = ½ ρ_c² Δt + ½ (c − o) × (X_1 − X_0) (short arcs: from their chord, :func:`_arc_integral`)
+and a segment ½ (X_0 − o) × (X_1 − o): round-off stays ~ε ρ_i², also for a disc i much
+smaller than its neighbours.
 
 Only discs that overlap D_i matter (a point of D_i is covered only by them); a disc that
 contains D_i covers every piece inside it and enters as a constant count, and a line that
@@ -64,6 +65,11 @@ LINE_INSIDE = 1     # circle (or parallel line) wholly inside the half-plane
 LINE_OUTSIDE = 2    # wholly outside it
 
 _TWO_PI = 2.0 * math.pi
+
+#: Arcs shorter than this (rad) are integrated from their chord (see _arc_integral): between
+#: 0.25 and 1 rad x − sin x loses at most a factor 6/x² ≤ 96 to cancellation, and an arc of
+#: circle c inside D_i longer than 1 rad has ρ_c ≲ 2 ρ_i, where the angle form is accurate.
+_SHORT_ARC = 1.0
 
 
 @njit(cache=True)
@@ -244,6 +250,33 @@ def _sort(keys, n, order):
 
 
 @njit(cache=True)
+def _x_minus_sin(x):
+    """x − sin x without cancellation (series below 0.25: truncation < 1e-15 relative)."""
+    if x >= 0.25:
+        return x - math.sin(x)
+    x2 = x * x
+    return x * x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 * (1.0 / 5040.0 - x2 * (
+        1.0 / 362880.0 - x2 * (1.0 / 39916800.0)))))
+
+
+@njit(cache=True)
+def _arc_integral(r2h, rho, cx, cy, dt, x0, y0, x1, y1):
+    """∫ ω (origin o) along the counter-clockwise arc X_0 → X_1 (relative to o) of angle Δt
+    of the circle of radius ρ and centre (cx, cy) − o; r2h = ρ²/2.
+
+    ½ ρ² Δt + ½ (c − o) × (X_1 − X_0), except for arcs below _SHORT_ARC rad: there the
+    segment between arc and chord plus the chord, ½ ρ² (θ − sin θ) + ½ X_0 × X_1 with θ from
+    the chord, which keeps relative accuracy on a disc much smaller than circle c (the first
+    form cancels to ~ε ρ_c² there, the second to ~ε ρ_c |X|).
+    """
+    if dt >= _SHORT_ARC:
+        return r2h * dt + 0.5 * (cx * (y1 - y0) - cy * (x1 - x0))
+    half = 0.5 * math.hypot(x1 - x0, y1 - y0) / rho
+    theta = 2.0 * math.asin(min(half, 1.0))
+    return r2h * _x_minus_sin(theta) + 0.5 * (x0 * y1 - y0 * x1)
+
+
+@njit(cache=True)
 def disc_share(i, cu, cv, rho, nb_start, nb_index, nb_reverse, p_kind, p_base, p_ang, p_pts,
                lines, line_rel, loc, ent, off, rl, m0, in0, k0, ev_t, ev_x, ev_y, ev_id,
                ev_sg, ev_n, lin, lk0, lv_t, lv_x, lv_y, lv_id, lv_sg, lv_n, order):
@@ -396,9 +429,9 @@ def disc_share(i, cu, cv, rho, nb_start, nb_index, nb_reverse, p_kind, p_base, p
             else:
                 b = order[0]
                 dt = ev_t[lc, b] + _TWO_PI - ev_t[lc, a]
-            arc = r2h * dt + 0.5 * (cx * (ev_y[lc, b] - ev_y[lc, a])
-                                    - cy * (ev_x[lc, b] - ev_x[lc, a]))
-            share += arc / (m + 1.0) if lc == 0 else arc * (1.0 / (m + 1.0) - 1.0 / m)
+            share += _arc_integral(r2h, rl[lc], cx, cy, dt, ev_x[lc, a], ev_y[lc, a],
+                                   ev_x[lc, b], ev_y[lc, b]) * (
+                1.0 / (m + 1.0) if lc == 0 else 1.0 / (m + 1.0) - 1.0 / m)
     # 7. line segments inside D_i and the other half-planes
     for ql in range(nl):
         ne = lv_n[ql]

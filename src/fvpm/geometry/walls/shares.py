@@ -18,7 +18,8 @@ tested (single discs, lenses, nested, concentric and identical discs, tangencies
 through one point, lattice layers with four circles through a point at r/Δx = √3/2, jittered
 layers, random clusters, clipped discs at box edges, corners and in a closed box, three walls
 through one line) and ≤ 2e-14 over 600 fuzzed configurations, where the reference itself is
-good to ~3e-14; closed forms to ≤ 2e-15. Cost on a 30×30 layer at r/Δx = 1.2 (12 overlapping
+good to ~3e-14; closed forms to ≤ 2e-15; a disc 1e5 times smaller than the circle it
+crosses to 2e-13 of its own area. Cost on a 30×30 layer at r/Δx = 1.2 (12 overlapping
 discs each), one thread: ~14 µs per disc in the kernel, ~19 µs per disc for the whole call.
 
 Units: lengths as ``centres``/``radii``; areas in length².
