@@ -184,8 +184,8 @@ def _basis(ux, uy, uz):
 
 
 @njit(cache=True)
-def _circle_pair(r, fc, fq):
-    """Relation of circles c and q on a sphere of radius r (frames fc, fq: u, a, b, h, ρ).
+def _circle_pair(r, ucx, ucy, ucz, hc, rc, uqx, uqy, uqz, hq, rq):
+    """Relation of circles c and q on a sphere of radius r (axes u, heights h, radii ρ).
 
     Returns (kind, g_cq, g_qc, sq, s): kind 0 = not crossing, 1 = crossing, 2 = identical with
     the same orientation, 3 = identical with opposite orientation. With cu = u_c·u_q and
@@ -195,10 +195,6 @@ def _circle_pair(r, fc, fq):
     the same Q seen from either circle (evaluated as a product on the smaller circle). 1 − cu and 1 + cu come from |u_c ∓ u_q|² to keep the
     accuracy of nearly (anti)parallel axes.
     """
-    ucx, ucy, ucz = fc[0], fc[1], fc[2]
-    uqx, uqy, uqz = fq[0], fq[1], fq[2]
-    hc, rc = fc[9], fc[10]
-    hq, rq = fq[9], fq[10]
     cu = ucx * uqx + ucy * uqy + ucz * uqz
     wx = ucy * uqz - ucz * uqy
     wy = ucz * uqx - ucx * uqz
@@ -273,44 +269,39 @@ def _wrap_angle(t):
 
 
 @njit(cache=True)
-def _push(ev, ev_q, ev_n, c, t, ct, st, code):
-    n = ev_n[c]
-    ev[c, n, 0] = t
-    ev[c, n, 1] = ct
-    ev[c, n, 2] = st
-    ev_q[c, n] = code
-    ev_n[c] = n + 1
-
-
-@njit(cache=True)
-def _angle_of(fo, x, y, z):
-    """Angle, cos and sin of the point (x, y, z) (on the sphere, near circle o) on circle o."""
-    px = x - fo[9] * fo[0]
-    py = y - fo[9] * fo[1]
-    pz = z - fo[9] * fo[2]
-    ya = px * fo[3] + py * fo[4] + pz * fo[5]
-    yb = px * fo[6] + py * fo[7] + pz * fo[8]
+def _angle_on(x, y, z, ux, uy, uz, ax, ay, az, bx, by, bz, h):
+    """Angle, cos and sin of the point (x, y, z) (on the sphere, near the circle) on the circle
+    with axis u, basis (a, b) and height h."""
+    px = x - h * ux
+    py = y - h * uy
+    pz = z - h * uz
+    ya = px * ax + py * ay + pz * az
+    yb = px * bx + py * by + pz * bz
     nrm = 1.0 / math.sqrt(ya * ya + yb * yb)
     return _wrap_angle(math.atan2(yb, ya)), ya * nrm, yb * nrm
 
 
 @njit(cache=True)
-def _add_crossing(ev, ev_q, ev_n, frame, p, o, sq, g):
+def _crossing_events(sq, g, ux, uy, uz, ax, ay, az, bx, by, bz, h, rho,
+                     vx, vy, vz, vax, vay, vaz, vbx, vby, vbz, hv):
     """Entry/exit events of a crossing pair on both circles, from ONE pair of crossing points.
 
-    On the primary circle p the interval inside cap o is centred on t_o = atan2(u_o·b_p,
-    u_o·a_p) with half-width φ = atan2(sq, g) (see :func:`_circle_pair`); cos and sin of
-    t_o ∓ φ follow by the angle-sum formulas. The two crossing points X_in, X_out are then
-    located on circle o by projection, so that both circles are cut at the same points:
-    computing the angles on each circle separately would place the cuts of nearly identical
-    circles (axes at angle s) apart by ~ε/s and break the closure of the faces. Where C_p
-    enters cap o, C_o leaves cap p (two positively oriented boundaries cross in opposite
-    senses), so X_out is the entry and X_in the exit on circle o.
+    Circle p (the primary, the smaller one) has axis u, basis (a, b), height h, radius ρ; the
+    other circle o has axis v, basis (va, vb), height hv. On circle p the interval inside cap o
+    is centred on t_o = atan2(v·b, v·a) with half-width φ = atan2(sq, g) (see
+    :func:`_circle_pair`); cos and sin of t_o ∓ φ follow by the angle-sum formulas. The two
+    crossing points X_in, X_out are then located on circle o by projection, so that both
+    circles are cut at the same points: computing the angles on each circle separately would
+    place the cuts of nearly identical circles (axes at angle s) apart by ~ε/s and break the
+    closure of the faces. Where C_p enters cap o, C_o leaves cap p (two positively oriented
+    boundaries cross in opposite senses), so X_out is the entry and X_in the exit on circle o.
+
+    Returns (t, cos t, sin t) of: the entry into cap o and the exit from it on circle p, then
+    the entry into cap p and the exit from it on circle o. Scalars in and out: array arguments
+    would cost atomic reference-count updates per crossing pair.
     """
-    fp = frame[p]
-    fo = frame[o]
-    qa = fo[0] * fp[3] + fo[1] * fp[4] + fo[2] * fp[5]
-    qb = fo[0] * fp[6] + fo[1] * fp[7] + fo[2] * fp[8]
+    qa = vx * ax + vy * ay + vz * az
+    qb = vx * bx + vy * by + vz * bz
     nq = 1.0 / math.sqrt(qa * qa + qb * qb)   # sqrt, not hypot: no overflow possible, faster
     ct, st = qa * nq, qb * nq
     nf = 1.0 / math.sqrt(sq * sq + g * g)
@@ -319,20 +310,19 @@ def _add_crossing(ev, ev_q, ev_n, frame, p, o, sq, g):
     phi = 0.5 * math.pi - math.atan(g / sq)   # = atan2(sq, g) as sq > 0 here; atan is cheaper
     c_in, s_in = ct * cf + st * sf, st * cf - ct * sf
     c_out, s_out = ct * cf - st * sf, st * cf + ct * sf
-    _push(ev, ev_q, ev_n, p, _wrap_angle(tq - phi), c_in, s_in, o + 1)
-    _push(ev, ev_q, ev_n, p, _wrap_angle(tq + phi), c_out, s_out, -(o + 1))
-    h, rho = fp[9], fp[10]
-    t_a, c_a, s_a = _angle_of(fo, h * fp[0] + rho * (c_out * fp[3] + s_out * fp[6]),
-                              h * fp[1] + rho * (c_out * fp[4] + s_out * fp[7]),
-                              h * fp[2] + rho * (c_out * fp[5] + s_out * fp[8]))
-    t_b, c_b, s_b = _angle_of(fo, h * fp[0] + rho * (c_in * fp[3] + s_in * fp[6]),
-                              h * fp[1] + rho * (c_in * fp[4] + s_in * fp[7]),
-                              h * fp[2] + rho * (c_in * fp[5] + s_in * fp[8]))
-    _push(ev, ev_q, ev_n, o, t_a, c_a, s_a, p + 1)
-    _push(ev, ev_q, ev_n, o, t_b, c_b, s_b, -(p + 1))
+    t_a, c_a, s_a = _angle_on(h * ux + rho * (c_out * ax + s_out * bx),
+                              h * uy + rho * (c_out * ay + s_out * by),
+                              h * uz + rho * (c_out * az + s_out * bz),
+                              vx, vy, vz, vax, vay, vaz, vbx, vby, vbz, hv)
+    t_b, c_b, s_b = _angle_on(h * ux + rho * (c_in * ax + s_in * bx),
+                              h * uy + rho * (c_in * ay + s_in * by),
+                              h * uz + rho * (c_in * az + s_in * bz),
+                              vx, vy, vz, vax, vay, vaz, vbx, vby, vbz, hv)
+    return (_wrap_angle(tq - phi), c_in, s_in, _wrap_angle(tq + phi), c_out, s_out,
+            t_a, c_a, s_a, t_b, c_b, s_b)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _sort_events(ev, c, ne, key, order, bucket):
     """order[0:ne] = events of circle c sorted by angle, key = their angles.
 
@@ -405,12 +395,11 @@ def partition_sphere(i, centres, radii, box, start, index, poles,
         elif kd == CIRCLE:
             ux, uy, uz = dx / d, dy / d, dz / d
             ax, ay, az, bx, by, bz = _basis(ux, uy, uz)
-            f = frame[nc]
-            f[0], f[1], f[2] = ux, uy, uz
-            f[3], f[4], f[5] = ax, ay, az
-            f[6], f[7], f[8] = bx, by, bz
-            f[9], f[10] = h, rho
-            f[16], f[17] = d, radii[j]
+            frame[nc, 0], frame[nc, 1], frame[nc, 2] = ux, uy, uz
+            frame[nc, 3], frame[nc, 4], frame[nc, 5] = ax, ay, az
+            frame[nc, 6], frame[nc, 7], frame[nc, 8] = bx, by, bz
+            frame[nc, 9], frame[nc, 10] = h, rho
+            frame[nc, 16], frame[nc, 17] = d, radii[j]
             slot_circ[s] = nc
             circ_slot[nc] = s
             ev_n[nc] = 0
@@ -423,38 +412,58 @@ def partition_sphere(i, centres, radii, box, start, index, poles,
         return STATUS_POLE, nc, 0, 0.0, 0.0, 0.0, 0.0, 0.0, margin
     n_pole = n_full
     for c in range(nc):
-        f = frame[c]
-        ea, eb, dk, sg, kk = pole_frame(r, f[9], f[10], f[0], f[1], f[2], f[3], f[4], f[5],
-                                        f[6], f[7], f[8], px, py, pz)
-        f[11], f[12], f[13], f[14], f[15] = ea, eb, dk, sg, kk
+        ea, eb, dk, sg, kk = pole_frame(r, frame[c, 9], frame[c, 10], frame[c, 0], frame[c, 1],
+                                        frame[c, 2], frame[c, 3], frame[c, 4], frame[c, 5],
+                                        frame[c, 6], frame[c, 7], frame[c, 8], px, py, pz)
+        frame[c, 11], frame[c, 12], frame[c, 13], frame[c, 14], frame[c, 15] = ea, eb, dk, sg, kk
         if sg > 0.0:
             n_pole += 1
     # 3. circle crossings (paper §III.A step 2): events on both circles of each crossing pair
     r2 = r * r
     for c in range(nc):
-        fc = frame[c]
+        # scalars, not row views: a view costs an atomic incref/decref pair per pair (c, q)
+        ucx, ucy, ucz, hc, rc = frame[c, 0], frame[c, 1], frame[c, 2], frame[c, 9], frame[c, 10]
         for q in range(c + 1, nc):
-            fq = frame[q]
-            cu = fc[0] * fq[0] + fc[1] * fq[1] + fc[2] * fq[2]
-            hh = fc[9] * fq[9]
-            rr = fc[10] * fq[10]
+            uqx, uqy, uqz, hq, rq = (frame[q, 0], frame[q, 1], frame[q, 2], frame[q, 9],
+                                     frame[q, 10])
+            cu = ucx * uqx + ucy * uqy + ucz * uqz
+            hh = hc * hq
+            rr = rc * rq
             # fast path: clearly outside the crossing band cos(α_c+α_q) < cu < cos(α_c−α_q)
             if (abs(cu) < 1.0 - CROSSING_BAND
                     and (cu * r2 < hh - rr - CROSSING_BAND * r2
                          or cu * r2 > hh + rr + CROSSING_BAND * r2)):
-                if fq[9] - cu * fc[9] < 0.0:
+                if hq - cu * hc < 0.0:
                     inside[c, in_n[c]] = q
                     in_n[c] += 1
-                if fc[9] - cu * fq[9] < 0.0:
+                if hc - cu * hq < 0.0:
                     inside[q, in_n[q]] = c
                     in_n[q] += 1
                 continue
-            rel, g_cq, g_qc, sq, sn = _circle_pair(r, fc, fq)
+            rel, g_cq, g_qc, sq, sn = _circle_pair(r, ucx, ucy, ucz, hc, rc, uqx, uqy, uqz, hq, rq)
             if rel == 1:     # cut both circles at the same two points (smaller one first)
-                if fc[10] <= fq[10]:
-                    _add_crossing(ev, ev_q, ev_n, frame, c, q, sq, g_cq)
+                if rc <= rq:
+                    p, o, gp = c, q, g_cq
                 else:
-                    _add_crossing(ev, ev_q, ev_n, frame, q, c, sq, g_qc)
+                    p, o, gp = q, c, g_qc
+                (t0, c0, s0_, t1, c1, s1, t2, c2, s2, t3, c3, s3) = _crossing_events(
+                    sq, gp, frame[p, 0], frame[p, 1], frame[p, 2], frame[p, 3], frame[p, 4],
+                    frame[p, 5], frame[p, 6], frame[p, 7], frame[p, 8], frame[p, 9],
+                    frame[p, 10], frame[o, 0], frame[o, 1], frame[o, 2], frame[o, 3],
+                    frame[o, 4], frame[o, 5], frame[o, 6], frame[o, 7], frame[o, 8],
+                    frame[o, 9])
+                n = ev_n[p]
+                ev[p, n, 0], ev[p, n, 1], ev[p, n, 2] = t0, c0, s0_
+                ev[p, n + 1, 0], ev[p, n + 1, 1], ev[p, n + 1, 2] = t1, c1, s1
+                ev_q[p, n] = o + 1
+                ev_q[p, n + 1] = -(o + 1)
+                ev_n[p] = n + 2
+                n = ev_n[o]
+                ev[o, n, 0], ev[o, n, 1], ev[o, n, 2] = t2, c2, s2
+                ev[o, n + 1, 0], ev[o, n + 1, 1], ev[o, n + 1, 2] = t3, c3, s3
+                ev_q[o, n] = p + 1
+                ev_q[o, n + 1] = -(p + 1)
+                ev_n[o] = n + 2
             elif rel == 2:       # same circle, same side: the later cap is the smaller one
                 inside[q, in_n[q]] = c
                 in_n[q] += 1
@@ -475,12 +484,12 @@ def partition_sphere(i, centres, radii, box, start, index, poles,
     ez = 0.0
     n_arcs = 0
     for c in range(nc):
-        f = frame[c]
-        ux, uy, uz = f[0], f[1], f[2]
-        ax, ay, az = f[3], f[4], f[5]
-        bx, by, bz = f[6], f[7], f[8]
-        h, rho = f[9], f[10]
-        ea, eb, dk, sg = f[11], f[12], f[13], f[14]
+        ux, uy, uz = frame[c, 0], frame[c, 1], frame[c, 2]
+        ax, ay, az = frame[c, 3], frame[c, 4], frame[c, 5]
+        bx, by, bz = frame[c, 6], frame[c, 7], frame[c, 8]
+        h, rho = frame[c, 9], frame[c, 10]
+        ea, eb, dk, sg = frame[c, 11], frame[c, 12], frame[c, 13], frame[c, 14]
+        dd, rj = frame[c, 16], frame[c, 17]
         sc = circ_slot[c]
         ne = ev_n[c]
         # coverage at t = 0: full covers, caps containing the whole circle, and crossing caps
@@ -550,7 +559,6 @@ def partition_sphere(i, centres, radii, box, start, index, poles,
                 # NOTES §6), (r_j τ̂_nj − r_i τ̂_ni)/d with τ̂_ni = ∫ (x_j − x) dt and
                 # τ̂_nj = ∫ (x_i − x) dt; with I = ∫ (x − x_i) dt this is
                 # ((r_i − r_j) I − r_i d Δt u)/d
-                dd, rj = f[16], f[17]
                 ds = trig[a + 1, 1] - trig[a, 1]
                 dc = trig[a + 1, 2] - trig[a, 2]
                 cf = (r - rj) / dd
