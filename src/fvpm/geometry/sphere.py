@@ -183,7 +183,7 @@ def _basis(ux, uy, uz):
     return ax, ay, az, bx, by, bz
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _circle_pair(r, ucx, ucy, ucz, hc, rc, uqx, uqy, uqz, hq, rq):
     """Relation of circles c and q on a sphere of radius r (axes u, heights h, radii ρ).
 
@@ -255,20 +255,17 @@ def _choose_pole(nc, r, frame, poles, poles_dense):
     return bx, by, bz, best
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _wrap_angle(t):
     """t ∈ (−2π, 4π) mapped to [0, 2π)."""
     two_pi = 2.0 * math.pi
-    if t < 0.0:
-        t += two_pi
-    elif t >= two_pi:
-        t -= two_pi
-    if t >= two_pi:   # −tiny + 2π rounds to 2π
-        t = 0.0
-    return t
+    # selects, not branches: the sign of t is random and mispredicted branches cost more
+    t = t + (two_pi if t < 0.0 else 0.0)
+    t = t - (two_pi if t >= two_pi else 0.0)   # (−0 becomes +0)
+    return 0.0 if t >= two_pi else t           # −tiny + 2π rounds to 2π
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _angle_on(x, y, z, ux, uy, uz, ax, ay, az, bx, by, bz, h):
     """Angle, cos and sin of the point (x, y, z) (on the sphere, near the circle) on the circle
     with axis u, basis (a, b) and height h."""
@@ -281,7 +278,7 @@ def _angle_on(x, y, z, ux, uy, uz, ax, ay, az, bx, by, bz, h):
     return _wrap_angle(math.atan2(yb, ya)), ya * nrm, yb * nrm
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _crossing_events(sq, g, ux, uy, uz, ax, ay, az, bx, by, bz, h, rho,
                      vx, vy, vz, vax, vay, vaz, vbx, vby, vbz, hv):
     """Entry/exit events of a crossing pair on both circles, from ONE pair of crossing points.
@@ -525,22 +522,29 @@ def partition_sphere(i, centres, radii, box, start, index, poles,
         own1 = 0.0
         own2 = 0.0
         own3 = 0.0
+        # weights of the faces outside (coverage m) and inside (m + 1) cap c, updated as m
+        # steps by ±1: one new weight per event instead of three (six divisions) per arc
+        w_m = weight(m)
+        wo = weight(m + 1)
         for a in range(n_seg):
             if ne > 0:
                 qq = ev_q[c, order[a]]
                 if qq > 0:
                     m += 1
                     pos_in[c, qq - 1] = a
+                    w_m = wo
+                    wo = weight(m + 1)
                 else:
                     m -= 1
                     pos_out[c, -qq - 1] = a
+                    wo = w_m
+                    w_m = weight(m)
             dt = trig[a + 1, 0] - trig[a, 0]
             lx, ly, lz = arc_vector_area(h, rho, ux, uy, uz, ax, ay, az, bx, by, bz, dt,
                                          trig[a, 1], trig[a, 2], trig[a + 1, 1], trig[a + 1, 2])
             om = arc_pole_area(r, h, sg, dt, trig[a, 3], trig[a + 1, 3])
             # faces: inside cap c has coverage m+1, outside m
-            wo = weight(m + 1)
-            dw = wo - weight(m)
+            dw = wo - w_m
             pref[a + 1, 0] = pref[a, 0] + dw * lx
             pref[a + 1, 1] = pref[a, 1] + dw * ly
             pref[a + 1, 2] = pref[a, 2] + dw * lz
@@ -549,7 +553,7 @@ def partition_sphere(i, centres, radii, box, start, index, poles,
             own1 += wo * ly
             own2 += wo * lz
             own3 += wo * om
-            self_area += (1.0 / (m + 2.0) - 1.0 / (m + 1.0)) * om
+            self_area += wo * om      # 1/(m+2) − 1/(m+1) = w(m+1), bitwise
             if m == 0:
                 exp_area -= om
                 ex -= lx
