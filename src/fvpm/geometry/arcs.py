@@ -11,6 +11,8 @@ import math
 
 from numba import njit
 
+from fvpm.geometry.fastmath import atan2
+
 __all__ = ["arc_vector_area", "pole_frame", "pole_angle", "arc_pole_area", "weight"]
 
 
@@ -74,8 +76,9 @@ def pole_angle(cos_t, sin_t, ea, eb, dk):
 
     E sin ψ = ρ (σ_a sin t − σ_b cos t) and E cos ψ = ρ (σ_a cos t + σ_b sin t).
     """
-    # the denominator is ≥ k > 0, so atan of the ratio equals atan2 (and is cheaper)
-    return math.atan((ea * sin_t - eb * cos_t) / (dk - (ea * cos_t + eb * sin_t)))
+    # the polynomial atan2 of fvpm.geometry.fastmath (≤ 2 ulp); the denominator is ≥ k > 0,
+    # so the result lies in (−π/2, π/2)
+    return atan2(ea * sin_t - eb * cos_t, dk - (ea * cos_t + eb * sin_t))
 
 
 @njit(cache=True)

@@ -46,6 +46,7 @@ from fvpm.constants import (
 )
 from fvpm.neighbours.periodic import min_image
 from fvpm.geometry.arcs import arc_pole_area, arc_vector_area, pole_angle, pole_frame, weight
+from fvpm.geometry.fastmath import atan2
 
 __all__ = ["Workspace", "partition_sphere", "POLE_CANDIDATES", "NONE", "CIRCLE", "FULL",
            "STATUS_OK", "STATUS_DUPLICATE", "STATUS_POLE"]
@@ -275,7 +276,7 @@ def _angle_on(x, y, z, ux, uy, uz, ax, ay, az, bx, by, bz, h):
     ya = px * ax + py * ay + pz * az
     yb = px * bx + py * by + pz * bz
     nrm = 1.0 / math.sqrt(ya * ya + yb * yb)
-    return _wrap_angle(math.atan2(yb, ya)), ya * nrm, yb * nrm
+    return _wrap_angle(atan2(yb, ya)), ya * nrm, yb * nrm
 
 
 @njit(cache=True, inline='always')
@@ -303,8 +304,8 @@ def _crossing_events(sq, g, ux, uy, uz, ax, ay, az, bx, by, bz, h, rho,
     ct, st = qa * nq, qb * nq
     nf = 1.0 / math.sqrt(sq * sq + g * g)
     cf, sf = g * nf, sq * nf
-    tq = math.atan2(qb, qa)
-    phi = 0.5 * math.pi - math.atan(g / sq)   # = atan2(sq, g) as sq > 0 here; atan is cheaper
+    tq = atan2(qb, qa)      # polynomial atan2 of fvpm.geometry.fastmath (≤ 2 ulp)
+    phi = atan2(sq, g)
     c_in, s_in = ct * cf + st * sf, st * cf - ct * sf
     c_out, s_out = ct * cf - st * sf, st * cf + ct * sf
     t_a, c_a, s_a = _angle_on(h * ux + rho * (c_out * ax + s_out * bx),
