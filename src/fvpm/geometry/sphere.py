@@ -228,13 +228,16 @@ def _circle_pair(r, ucx, ucy, ucz, hc, rc, uqx, uqy, uqz, hq, rq):
 
 
 @njit(cache=True)
-def _best_pole(nc, r, frame, poles, best, bx, by, bz):
-    """Improve (best, p̂) over the candidates: max over p̂ of min_c |p̂·u_c − h_c/r|."""
+def _best_pole(nc, uh, poles, best, bx, by, bz):
+    """Improve (best, p̂) over the candidates: max over p̂ of min_c |p̂·u_c − h_c/r|.
+
+    uh[c] = (u_c, h_c/r), packed by :func:`_choose_pole`.
+    """
     for k in range(poles.shape[0]):
         px, py, pz = poles[k, 0], poles[k, 1], poles[k, 2]
         margin = 2.0
         for c in range(nc):
-            m = abs(px * frame[c, 0] + py * frame[c, 1] + pz * frame[c, 2] - frame[c, 9] / r)
+            m = abs(px * uh[c, 0] + py * uh[c, 1] + pz * uh[c, 2] - uh[c, 3])
             if m < margin:
                 margin = m
                 if margin <= best:
@@ -250,9 +253,17 @@ def _best_pole(nc, r, frame, poles, best, bx, by, bz):
 @njit(cache=True)
 def _choose_pole(nc, r, frame, poles, poles_dense):
     """Reference point p̂ far from every circle; the dense candidate set only where needed."""
-    bx, by, bz, best = _best_pole(nc, r, frame, poles, -1.0, 0.0, 0.0, 1.0)
+    # u_c and h_c/r packed once per sphere: the candidate loops (64 × nc) then read four
+    # contiguous doubles per circle and divide nothing (same values, same choice)
+    uh = np.empty((max(nc, 1), 4))
+    for c in range(nc):
+        uh[c, 0] = frame[c, 0]
+        uh[c, 1] = frame[c, 1]
+        uh[c, 2] = frame[c, 2]
+        uh[c, 3] = frame[c, 9] / r
+    bx, by, bz, best = _best_pole(nc, uh, poles, -1.0, 0.0, 0.0, 1.0)
     if best < POLE_MARGIN_FALLBACK:
-        bx, by, bz, best = _best_pole(nc, r, frame, poles_dense, best, bx, by, bz)
+        bx, by, bz, best = _best_pole(nc, uh, poles_dense, best, bx, by, bz)
     return bx, by, bz, best
 
 
