@@ -15,6 +15,7 @@ import math
 import numpy as np
 import pytest
 from conftest import (
+    bad_wall_inputs,
     assert_below,
     block_on_floor,
     disc_lens_area,
@@ -409,25 +410,7 @@ def test_identities_fuzzed(case):
 
 
 def test_bad_input_raises_value_error_naming_argument_particle_wall():
-    centres = np.array([[0.0, 0.0, 0.5], [1.0, 0.0, 0.8]])
-    radii = np.array([1.0, 1.0])
-    n2 = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
-    p2 = np.array([[0.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
-    cases = [
-        ((centres, radii, (p2, n2[:, :2])), "walls: normals must have shape"),
-        ((centres, radii, (p2[:1], n2)), "walls: 1 points but 2 normals"),
-        ((centres, radii, p2), "walls: must be a pair"),
-        ((centres, radii, (p2, [[0, 0, 1.0], [0, 0, 0]])), "normal of wall 1 has length 0.0"),
-        ((centres, radii, (p2, [[0, 0, 1.0 + 1e-9], [1.0, 0, 0]])), "normal of wall 0"),
-        ((centres, radii, (p2, [[0, 0, 1.0], [np.nan, 0, 0]])), "normals of wall 1 is not fin"),
-        ((centres, radii, ([[0, 0, 0], [0, np.inf, 0]], n2)), "points of wall 1 is not finite"),
-        ((centres, radii, ([[0, 0, 0], [0.5, 0, 0]], n2)), "particle 0 lies on or behind wall 1"),
-        ((centres, radii, ([[0, 0, 0.6], [-1, 0, 0]], [[0, 0, -1.0], [1.0, 0, 0]])),
-         "particle 1 lies on or behind wall 0"),
-        ((centres, radii, ([[0, 0, 0], [0, 0, 0]], [[0, 0, 1.0], [0, 0, 1.0]])), "walls 0 and 1 "),
-        ((np.array([[0.0, np.nan, 0.5], [1.0, 0, 0.8]]), radii, (p2, n2)), "centres: non-fin"),
-        ((centres, np.array([1.0, -1.0]), (p2, n2)), "radii: must be > 0"),
-    ]
+    centres, radii, p2, n2, cases = bad_wall_inputs()
     for args, message in cases:
         with pytest.raises(ValueError, match=message.replace("(", r"\(")):
             reference_geometry_walls(*args)

@@ -75,6 +75,7 @@ from fvpm.geometry.reference import (
     _panel_nodes,
     _sphere,
 )
+from fvpm.geometry.walls.checks import check_walls  # input checks only, no geometry
 from fvpm.validation import check_centres_radii
 
 __all__ = [
@@ -83,14 +84,6 @@ __all__ = [
     "sphere_reference_walls",
     "wall_shares_reference",
 ]
-
-#: A wall normal whose length differs from 1 by more than this is rejected (a typo, not
-#: round-off: normals written with 16 digits are unit to ~2e-16).
-_NORMAL_TOL = 1e-12
-
-#: Two walls whose normals agree to this (1 − cos of the angle) and whose planes are closer
-#: than this times the largest radius are the same wall given twice (ValueError).
-_COINCIDENT_TOL = 1e-12
 
 #: Another wall whose normal makes |sin| below this with n_w is parallel to plane w: it either
 #: leaves the plane whole or removes it (its line on the plane would lie beyond 1e12 radii).
@@ -129,56 +122,6 @@ class ReferenceWallGeometry(ReferenceGeometry):
 
     wall_area: np.ndarray
     wall_vector: np.ndarray
-
-
-# --------------------------------------------------------------------------- input checks
-
-
-def _check_walls(walls, centres, radii):
-    """Validated (points (W, 3), unit normals (W, 3), heights h (N, W)).
-
-    Raises ValueError naming ``walls`` (and ``centres`` for a centre on or behind a wall),
-    the wall and, where one is involved, the particle.
-    """
-    if not isinstance(walls, (tuple, list)) or len(walls) != 2:
-        raise ValueError("walls: must be a pair (points (W, 3), normals (W, 3))")
-    arrays = []
-    for name, value in zip(("points", "normals"), walls):
-        try:
-            arr = np.array(value, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"walls: {name} cannot be read as a float64 array ({exc})") from None
-        if arr.ndim != 2 or arr.shape[1] != 3:
-            raise ValueError(f"walls: {name} must have shape (W, 3), got {arr.shape}")
-        bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
-        if bad.size:
-            raise ValueError(f"walls: {name} of wall {int(bad[0])} is not finite: "
-                             f"{arr[bad[0]].tolist()}")
-        arrays.append(arr)
-    points, normals = arrays
-    if len(points) != len(normals):
-        raise ValueError(f"walls: {len(points)} points but {len(normals)} normals")
-    length = np.linalg.norm(normals, axis=1)
-    bad = np.flatnonzero(np.abs(length - 1.0) > _NORMAL_TOL)
-    if bad.size:
-        w = int(bad[0])
-        raise ValueError(f"walls: normal of wall {w} has length {float(length[w])!r}; it must "
-                         f"be a unit vector (| |n| − 1 | <= {_NORMAL_TOL:g})")
-    normals = normals / length[:, None]
-    h = np.einsum("iwk,wk->iw", centres[:, None, :] - points[None, :, :], normals)
-    bad = np.argwhere(~(h > 0.0))
-    if bad.size:
-        i, w = (int(x) for x in bad[0])
-        raise ValueError(f"centres: particle {i} lies on or behind wall {w} "
-                         f"((x_i − p_w)·n_w = {float(h[i, w])!r}, must be > 0)")
-    scale = float(radii.max(initial=1.0))
-    for v in range(len(normals)):
-        for w in range(v):
-            if (1.0 - np.dot(normals[v], normals[w]) <= _COINCIDENT_TOL
-                    and abs(np.dot(points[v] - points[w], normals[w])) <= _COINCIDENT_TOL * scale):
-                raise ValueError(f"walls: walls {w} and {v} coincide (same plane and side); "
-                                 "give each wall once")
-    return points, normals, h
 
 
 # --------------------------------------------------------------------------- sphere parts
@@ -346,7 +289,7 @@ def sphere_reference_walls(i: int, centres, radii, walls, nodes: int = 24,
     centres, radii = check_centres_radii(centres, radii)
     i = _check_index(i, len(radii))
     nodes = _check_nodes(nodes)
-    _, normals, h = _check_walls(walls, centres, radii)
+    _, normals, h = check_walls(walls, centres, radii)
     return _sphere(i, centres, radii, nodes, _check_axis(axis),
                    _wall_caps(h[i], radii[i], normals))
 
@@ -355,7 +298,7 @@ def wall_shares_reference(centres, radii, walls, nodes: int = 24) -> np.ndarray:
     """s_iw (N, W): particle i's share of its disc on wall w (module docstring, step 1–2)."""
     centres, radii = check_centres_radii(centres, radii)
     nodes = _check_nodes(nodes)
-    points, normals, h = _check_walls(walls, centres, radii)
+    points, normals, h = check_walls(walls, centres, radii)
     return _all_shares(centres, radii, points, normals, h, nodes)
 
 
@@ -387,7 +330,7 @@ def reference_geometry_walls(centres, radii, walls, nodes: int = 24) -> Referenc
     """
     centres, radii = check_centres_radii(centres, radii)
     nodes = _check_nodes(nodes)
-    points, normals, h = _check_walls(walls, centres, radii)
+    points, normals, h = check_walls(walls, centres, radii)
     frame = np.eye(3)
     spheres = [_sphere(i, centres, radii, nodes, frame, _wall_caps(h[i], radii[i], normals))
                for i in range(len(radii))]
