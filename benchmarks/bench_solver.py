@@ -10,9 +10,10 @@ fluxes, gathering), the surface-tension pair force of eq 29 (with --surface-tens
 exact ∂A_free/∂x_i it uses is accumulated inside the geometry kernel and is part of
 "geometry"), integration (Runge–Kutta updates) and the rest. The last column is the step
 cost over the cost of one geometry evaluation of the same state (neighbours + geometry +
-assembly, timed alone, best of three), and over the geometry evaluations inside the steps
-themselves (the same work, timed in the same seconds, so less exposed to the noise of a
-shared machine); with one geometry per step the speed issue's target is ≤ 1.3. The machine is shared and noisy: compare numbers only within one run.
+assembly, timed alone, best of three), and over one of the geometry evaluations inside the
+steps themselves (the same work, timed in the same seconds, so less exposed to the noise of
+a shared machine); with one geometry per step the speed issue's target is ≤ 1.3. The
+machine is shared and noisy: compare numbers only within one run.
 
 Run:  python benchmarks/bench_solver.py [--n 16] [--steps 5] [--order 2] [--flux ausm+up]
                                         [--surface-tension 0.072]
@@ -28,7 +29,7 @@ import numpy as np
 from fvpm.cases import load_case_config
 from fvpm.cases.common import fluid_state
 from fvpm.geometry import geometry_in_order
-from fvpm.options import FLUXES, GEOMETRY_UPDATES
+from fvpm.options import FLUXES, GEOMETRY_UPDATES, INTEGRATORS
 from fvpm.particles import cubic_lattice
 from fvpm.solver import Model
 
@@ -70,6 +71,7 @@ def main(argv=None):
     p.add_argument("--steps", type=int, default=5, help="timed steps (default 5)")
     p.add_argument("--order", type=int, default=2, choices=(1, 2))
     p.add_argument("--flux", default="ausm+up", choices=tuple(FLUXES))
+    p.add_argument("--integrator", default="ssp-rk3", choices=INTEGRATORS)
     p.add_argument("--surface-tension", type=float, default=0.0, metavar="GAMMA",
                    help="γ [N/m] of the eq 29 pair force (default 0: off)")
     args = p.parse_args(argv)
@@ -77,6 +79,7 @@ def main(argv=None):
     for update in GEOMETRY_UPDATES:
         config = load_case_config("free-drop", [f"numerics.order={args.order}",
                                                 f"numerics.flux='{args.flux}'",
+                                                f"numerics.integrator='{args.integrator}'",
                                                 f"numerics.geometry_update='{update}'",
                                                 f"fluid.surface_tension={args.surface_tension}"])
         dx = SPACING
@@ -86,8 +89,9 @@ def main(argv=None):
         results[update] = _run(config, state, args.steps, dx)
     n = args.n ** 3
     ps = n * args.steps
-    print(f"fvpm solver benchmark: {n} particles ({args.n}³ block, r/Δx = 1.2, jitter 0.05 Δx), "
-          f"{args.steps} SSP-RK3 steps, order {args.order}, flux {args.flux}, "
+    print(f"fvpm solver benchmark: {n} particles ({args.n}³ block, r/Δx = 1.2, "
+          f"jitter 0.05 Δx), "
+          f"{args.steps} {args.integrator} steps, order {args.order}, flux {args.flux}, "
           f"γ = {args.surface_tension} N/m, {numba.get_num_threads()} numba threads")
     print(f"{'µs / particle-step':<22}" + "".join(f"{u:>14}" for u in GEOMETRY_UPDATES))
     for part in PARTS:
@@ -102,9 +106,12 @@ def main(argv=None):
                                             for u in GEOMETRY_UPDATES))
     print(f"{'step / geometry':<22}" + "".join(
         f"{results[u][0] / args.steps / results[u][2]:>14.2f}" for u in GEOMETRY_UPDATES))
-    print(f"{'step / its geometry':<22}" + "".join(
-        f"{results[u][0] / sum(results[u][1].get(k, 0.0) for k in GEOMETRY_PARTS):>14.2f}"
-        for u in GEOMETRY_UPDATES))
+    per_step = {u: 1 if u == "mid-step" else (2 if args.integrator == "ssp-rk2" else 3)
+                for u in GEOMETRY_UPDATES}
+    in_step = {u: sum(results[u][1].get(k, 0.0) for k in GEOMETRY_PARTS) / per_step[u]
+               for u in GEOMETRY_UPDATES}
+    print(f"{'step / one in-step geo':<22}" + "".join(
+        f"{results[u][0] / in_step[u]:>14.2f}" for u in GEOMETRY_UPDATES))
     print(f"{'particle-steps / s':<22}" + "".join(f"{ps / results[u][0]:>14,.0f}"
                                                   for u in GEOMETRY_UPDATES))
     return 0
