@@ -38,7 +38,7 @@ def child(n: int, steps: int) -> dict:
     import numpy as np
 
     from fvpm.cases import load_case_config
-    from fvpm.cases.common import fluid_state
+    from fvpm.solver import fluid_state
     from fvpm.particles import cubic_lattice
     from fvpm.solver import Model
 

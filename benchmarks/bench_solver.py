@@ -27,7 +27,7 @@ import numba
 import numpy as np
 
 from fvpm.cases import load_case_config
-from fvpm.cases.common import fluid_state
+from fvpm.solver import fluid_state
 from fvpm.geometry import geometry_in_order
 from fvpm.options import FLUXES, GEOMETRY_UPDATES, INTEGRATORS
 from fvpm.particles import cubic_lattice

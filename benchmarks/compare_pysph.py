@@ -88,7 +88,7 @@ def fvpm_child(n: int, steps: int, threads: int) -> dict:
     import numpy as np
 
     from fvpm.cases import load_case_config
-    from fvpm.cases.common import fluid_state
+    from fvpm.solver import fluid_state
     from fvpm.particles import cubic_lattice
     from fvpm.solver import Model
 

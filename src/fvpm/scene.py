@@ -27,7 +27,9 @@ import numpy as np
 
 from fvpm.config import Config, ConfigError, Rule, _coerce, build_config, parse_override
 from fvpm.domain import Domain
+from fvpm.fluxes import density as tait_density
 from fvpm.particles import COVERING_RATIO, Ball, Box, Cylinder, fill_lattice, fill_random
+from fvpm.solver import fluid_state
 
 __all__ = ["Scene", "Body", "Key", "REQUIRED", "SCENE_KEYS", "SCENE_TABLES", "CASE_KEYS",
            "scene_config", "scene_particles", "scene_state", "WALLS_NOT_SUPPORTED"]
@@ -423,9 +425,6 @@ def _inside(solids, points) -> np.ndarray:
 def scene_state(config: Config):
     """Initial State of a scene configuration, its domain and the reference spacing
     d_ref of eq 29 (the smallest spacing; all are equal when the correction is on)."""
-    from fvpm.cases.common import fluid_state
-    from fvpm.fluxes import density as tait_density
-
     scene = config.scene
     pos, radii, vel, _ = scene_particles(scene)
     domain = scene.domain

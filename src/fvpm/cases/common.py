@@ -8,28 +8,14 @@ from pathlib import Path
 import numpy as np
 
 from fvpm.config import ConfigError
-from fvpm.domain import Domain
-from fvpm.geometry import compute_geometry
 from fvpm.output import Checkpoint, RunOutput
-from fvpm.solver import Model, State, simulate
+from fvpm.solver import Model, simulate
 from fvpm.solver.driver import EXTRA_COLUMNS
 
-__all__ = ["fluid_state", "run_with_output", "resuming", "conservation_results", "drop_measurements",
+__all__ = ["run_with_output", "resuming", "conservation_results", "drop_measurements",
            "rewrite_summary", "with_correction", "CsvLog"]
 
 log = logging.getLogger(__name__)
-
-
-def fluid_state(positions, radii, density, velocity, domain: Domain | None = None) -> State:
-    """State with the given density (N,) or scalar [kg/m³] and velocity (N,3) [m/s]: the mass
-    of each particle is ρ_i V_i with its exact geometric volume (eq 12), and the eq-4 volume
-    starts equal to it."""
-    g = compute_geometry(positions, radii, None if domain is None else domain.periods)
-    rho = np.broadcast_to(np.asarray(density, dtype=np.float64), radii.shape)
-    mass = rho * g.volume
-    momentum = mass[:, None] * np.asarray(velocity, dtype=np.float64)
-    return State(np.ascontiguousarray(positions), radii, np.ascontiguousarray(mass),
-                 np.ascontiguousarray(momentum), g.volume.copy(), 0.0)
 
 
 def conservation_results(rows, external_force=(0.0, 0.0, 0.0), total_mass=None) -> dict:

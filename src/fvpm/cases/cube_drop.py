@@ -21,10 +21,10 @@ from fvpm.cases.common import (
     CsvLog,
     conservation_results,
     drop_measurements,
-    fluid_state,
     run_with_output,
 )
 from fvpm.constants import PLOT_UNIFORM_PRESSURE_SPAN
+from fvpm.solver import fluid_state
 
 NAME = "cube-drop"
 DESCRIPTION = "the paper's Fig. 2: a random cubic drop becoming a sphere under surface tension"
@@ -127,6 +127,7 @@ def _plot_particles(path, frames, config):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from fvpm.solver import Model
     fig, axes = plt.subplots(1, len(frames), figsize=(5.5 * len(frames), 5))
     for ax, (label, s, ev) in zip(np.atleast_1d(axes), frames):

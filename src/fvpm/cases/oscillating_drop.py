@@ -19,7 +19,6 @@ import numpy as np
 
 from fvpm.cases.common import (
     conservation_results,
-    fluid_state,
     rewrite_summary,
     run_with_output,
     with_correction,
@@ -31,6 +30,7 @@ from fvpm.cases.drop_analysis import (
     measured_period,
 )
 from fvpm.particles import lattice_ball
+from fvpm.solver import fluid_state
 
 NAME = "oscillating-drop"
 DESCRIPTION = "n = 2 drop oscillation: period against Rayleigh, decay against viscosity"

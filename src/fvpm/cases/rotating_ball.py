@@ -16,9 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from fvpm.cases.common import conservation_results, fluid_state, run_with_output
+from fvpm.cases.common import conservation_results, run_with_output
 from fvpm.geometry import compute_geometry
 from fvpm.particles import lattice_ball
+from fvpm.solver import fluid_state
 
 NAME = "rotating-ball"
 DESCRIPTION = "rigid rotation keeps every exact V_i; eq-4 volumes follow them at Δt and Δt/2"

@@ -18,12 +18,12 @@ import numpy as np
 from fvpm.cases.common import (
     conservation_results,
     drop_measurements,
-    fluid_state,
     rewrite_summary,
     run_with_output,
     with_correction,
 )
 from fvpm.particles import lattice_ball
+from fvpm.solver import fluid_state
 
 NAME = "static-drop"
 DESCRIPTION = "drop at rest at three resolutions: Laplace pressure 2γ/R, spurious currents"

@@ -22,13 +22,13 @@ import numpy as np
 
 from fvpm.cases.common import (
     conservation_results,
-    fluid_state,
     rewrite_summary,
     run_with_output,
 )
 from fvpm.domain import Domain
 from fvpm.fluxes import density as tait_density
 from fvpm.particles import cubic_lattice
+from fvpm.solver import fluid_state
 
 NAME = "taylor-green"
 DESCRIPTION = "2-D Taylor–Green vortex in a periodic box: energy decay rate and its order"

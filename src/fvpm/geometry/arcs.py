@@ -7,7 +7,6 @@ seen from outside the sphere, i.e. t increasing is the positive orientation of t
 boundary. Everything in this module is exact up to round-off.
 """
 
-import math
 
 from numba import njit
 
