@@ -242,6 +242,17 @@ def _limit(a, b, kind):
     return ((b * b + eps) * a + (a * a + eps) * b) / (a * a + b * b + 2.0 * eps)
 
 
+@njit(cache=True, inline="always")
+def _muscl(a, b, grad, i, j, k, d0, d1, d2, limiter):
+    """Edge-based MUSCL interface states of field k between particles i (value a) and j
+    (value b), d = x_j − x_i: φ_L = a + ½ L(2∇φ_i·d − δ, δ), φ_R = b − ½ L(2∇φ_j·d − δ, δ)."""
+    dlt = b - a
+    gi = grad[i, k, 0] * d0 + grad[i, k, 1] * d1 + grad[i, k, 2] * d2
+    gj = grad[j, k, 0] * d0 + grad[j, k, 1] * d1 + grad[j, k, 2] * d2
+    return (a + 0.5 * _limit(2.0 * gi - dlt, dlt, limiter),
+            b - 0.5 * _limit(2.0 * gj - dlt, dlt, limiter))
+
+
 @njit(cache=True, parallel=True)
 def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
     """Per pair p = (i, j): total mass and momentum flux from i to j, and the volume flux.
@@ -271,31 +282,26 @@ def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
         d0 = pd.disp[p, 0]
         d1 = pd.disp[p, 1]
         d2 = pd.disp[p, 2]
-        # left/right states: ρ, C
-        sl = np.empty(4)
-        sr = np.empty(4)
-        sl[0], sr[0] = rho[i], rho[j]
-        for r in range(3):
-            sl[r + 1], sr[r + 1] = vel[i, r], vel[j, r]
+        # left/right states ρ, C (scalars: no allocation per pair)
+        rl, rr = rho[i], rho[j]
+        ul0, ur0 = vel[i, 0], vel[j, 0]
+        ul1, ur1 = vel[i, 1], vel[j, 1]
+        ul2, ur2 = vel[i, 2], vel[j, 2]
         if order == 2:
-            for k in range(4):
-                dlt = sr[k] - sl[k]
-                gi = grad[i, k, 0] * d0 + grad[i, k, 1] * d1 + grad[i, k, 2] * d2
-                gj = grad[j, k, 0] * d0 + grad[j, k, 1] * d1 + grad[j, k, 2] * d2
-                left = sl[k] + 0.5 * _limit(2.0 * gi - dlt, dlt, limiter)
-                right = sr[k] - 0.5 * _limit(2.0 * gj - dlt, dlt, limiter)
-                sl[k] = left
-                sr[k] = right
-        pl = tait_pressure(sl[0], rho0, a0, gam)
-        pr = tait_pressure(sr[0], rho0, a0, gam)
-        cl = tait_sound_speed(sl[0], rho0, a0, gam)
-        cr = tait_sound_speed(sr[0], rho0, a0, gam)
+            rl, rr = _muscl(rl, rr, grad, i, j, 0, d0, d1, d2, limiter)
+            ul0, ur0 = _muscl(ul0, ur0, grad, i, j, 1, d0, d1, d2, limiter)
+            ul1, ur1 = _muscl(ul1, ur1, grad, i, j, 2, d0, d1, d2, limiter)
+            ul2, ur2 = _muscl(ul2, ur2, grad, i, j, 3, d0, d1, d2, limiter)
+        pl = tait_pressure(rl, rho0, a0, gam)
+        pr = tait_pressure(rr, rho0, a0, gam)
+        cl = tait_sound_speed(rl, rho0, a0, gam)
+        cr = tait_sound_speed(rr, rho0, a0, gam)
         if flux_kind == FLUX_RUSANOV:
-            f0, f1, f2, f3 = rusanov_flux(nx, ny, nz, w, sl[0], sl[1], sl[2], sl[3], pl, cl,
-                                          sr[0], sr[1], sr[2], sr[3], pr, cr)
+            f0, f1, f2, f3 = rusanov_flux(nx, ny, nz, w, rl, ul0, ul1, ul2, pl, cl,
+                                          rr, ur0, ur1, ur2, pr, cr)
         else:
-            f0, f1, f2, f3 = ausm_up_flux(nx, ny, nz, w, sl[0], sl[1], sl[2], sl[3], pl, cl,
-                                          sr[0], sr[1], sr[2], sr[3], pr, cr, mach_cutoff)
+            f0, f1, f2, f3 = ausm_up_flux(nx, ny, nz, w, rl, ul0, ul1, ul2, pl, cl,
+                                          rr, ur0, ur1, ur2, pr, cr, mach_cutoff)
         fm[p] = area * f0
         fmom[p, 0] = area * f1
         fmom[p, 1] = area * f2
