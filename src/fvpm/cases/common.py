@@ -1,4 +1,5 @@
-"""Helpers shared by the bundled cases: initial states and the standard run wrapper."""
+"""Helpers shared by the bundled cases: the standard run wrapper, conservation results, drop
+measurements, restarts from a checkpoint."""
 
 import contextlib
 import contextvars
