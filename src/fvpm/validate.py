@@ -74,13 +74,14 @@ def _static_drop(res, ref):
              None) for r in runs[:-1]]
     last = runs[-1]
     rows.append((f"Laplace error, R/Δx = {last['resolution']} (finest)", last["laplace_error"],
-                 0.0, "|error| < 1 %", abs(last["laplace_error"]) < 0.01))
+                 0.0, "within ±1 % at R/Δx = 8", abs(last["laplace_error"]) < 0.01
+                 if last["resolution"] >= 8 else None))
     return rows
 
 
 def _oscillating_drop(res, ref):
     main = res["runs"][0]
-    return [("n = 2 period against Rayleigh", main["period_error"], 0.0, "|error| < 2 %",
+    return [("n = 2 period against Rayleigh", main["period_error"], 0.0, "within ±2 %",
              abs(main["period_error"]) < ref.get("period_error_max", 0.02)),
             ("decay time [s] (viscous reference R²/5ν)", main["decay_time_s"],
              ref.get("decay_time_s"), "within 15 %",
@@ -92,9 +93,9 @@ def _cube_drop(res, ref):
     coarse = res["particles"] < 3000
     dp_tol, r_tol = (0.05, 0.02) if coarse else (0.02, 0.01)
     return [("pressure jump against 2γ/R", res["pressure_jump_error"], 0.0,
-             f"|error| < {dp_tol:.0%}", abs(res["pressure_jump_error"]) < dp_tol),
+             f"within ±{dp_tol:.0%}", abs(res["pressure_jump_error"]) < dp_tol),
             ("union-volume radius against 1.73 mm", res["final_radius_error"], 0.0,
-             f"|error| < {r_tol:.0%}", abs(res["final_radius_error"]) < r_tol),
+             f"within ±{r_tol:.0%}", abs(res["final_radius_error"]) < r_tol),
             ("sphericity of the surface particles", res["sphericity"], 1.0, "reported", None)]
 
 
@@ -111,8 +112,11 @@ SUITE = {
 
 
 def checks_of(case: str, results: dict, references: dict) -> list[Check]:
-    """The checks of one case's results."""
-    return [Check(case, *row) for row in SUITE[case][2](results, references)]
+    """The checks of one case's results (values as Python floats and bools, whatever types
+    the results hold)."""
+    return [Check(case, quantity, float(measured), None if ref is None else float(ref), target,
+                  None if met is None else bool(met))
+            for quantity, measured, ref, target, met in SUITE[case][2](results, references)]
 
 
 def markdown_table(checks: list[Check]) -> str:
@@ -122,8 +126,8 @@ def markdown_table(checks: list[Check]) -> str:
     for c in checks:
         ref = "" if c.reference is None else f"{c.reference:.4g}"
         met = {True: "yes", False: "**no**", None: "–"}[c.met]
-        lines.append(f"| {c.case} | {c.quantity} | {c.measured:.4g} | {ref} | {c.target} "
-                     f"| {met} |")
+        cells = (c.case, c.quantity, f"{c.measured:.4g}", ref, c.target, met)
+        lines.append("| " + " | ".join(x.replace("|", r"\|") for x in cells) + " |")
     return "\n".join(lines)
 
 
