@@ -176,3 +176,47 @@ def test_surface_tension_needs_a_reference_spacing():
     from fvpm.solver import Model
     with pytest.raises(ValueError, match="reference_spacing"):
         Model(load_case_config("free-drop", ["fluid.surface_tension=0.072"]))
+
+
+def test_solver_pair_data_matches_the_public_geometry():
+    """The solver's geometry (in its own order, pairs numbered from the neighbour rows) holds
+    the same pairs and vectors as compute_geometry (caller order, pairs sorted), and its CSR
+    lists every pair exactly twice, once with +1 at its first particle and once with −1 at
+    its second. The two differ only in the order of each sphere's neighbours (compute_geometry
+    sorts spatially first): measured ≤ 4.5e-16 on vectors of size ~1, hence 1e-14."""
+    from fvpm.domain import Domain
+    from fvpm.geometry import geometry_in_order
+
+    centres, radii = cubic_lattice(4, 1.0, 1.2, jitter=0.1, seed=3)
+    g = geometry_in_order(centres, radii, Domain.open())
+    ref = compute_geometry(centres, radii)
+    pd = g.pair_data
+    assert np.array_equal(g.pairs, ref.pairs)       # both sorted: the same order
+    for name in ("gamma_ij", "gamma_ji", "delta", "disp", "area", "surface_gradient"):
+        assert np.abs(getattr(pd, name) - getattr(ref.pair_data, name)).max() < 1e-14, name
+    assert np.array_equal(pd.disp, centres[pd.second] - centres[pd.first])
+    counts = np.zeros(len(pd.first), int)
+    for k in range(len(radii)):
+        for s in range(pd.start[k], pd.start[k + 1]):
+            p = pd.pair[s]
+            counts[p] += 1
+            assert (pd.first[p] if pd.sign[s] > 0 else pd.second[p]) == k
+    assert np.all(counts == 2)
+
+
+def test_volume_rate_kernel_is_eq4():
+    """The compiled eq-4 rate of the mid-step scheme equals the plain-numpy eq4_rate (whose
+    agreement with finite differences of the exact volume is tested above) to round-off
+    (measured 3e-16 of max|V̇|), and its pair terms cancel in the sum (measured 7e-16:
+    the sum of the ẋ·B terms in another order)."""
+    from fvpm.solver.rhs import volume_rate
+
+    rng = np.random.default_rng(5)
+    centres, radii = cubic_lattice(4, 1.0, 1.1, jitter=0.2, seed=4)
+    velocity = rng.normal(size=centres.shape)
+    g = compute_geometry(centres, radii)
+    rate = volume_rate(g.pair_data, velocity, g.boundary)
+    ref = eq4_rate(g, velocity)
+    assert np.abs(rate - ref).max() < 1e-13 * np.abs(ref).max()
+    total = np.einsum("ij,ij->", velocity, g.boundary)
+    assert abs(rate.sum() - total) < 1e-13 * np.abs(ref).max()

@@ -59,7 +59,3 @@ class Domain:
         safe = np.where(periodic, self.periods, 1.0)
         return np.ascontiguousarray(
             np.where(periodic, positions - safe * np.floor(positions / safe), positions))
-
-    def as_dict(self) -> dict:
-        """Plain description for output files."""
-        return {"periods": self.periods.tolist()}

@@ -259,6 +259,20 @@ def _x_minus_sin(x):
         1.0 / 362880.0 - x2 * (1.0 / 39916800.0)))))
 
 
+@njit(cache=True, inline="always")
+def _pass_event(ident, sg, m, ini, kout):
+    """The sweep state after one event: ident >= 0 is a disc entered (sg = +1) or left (−1),
+    ident 0 being disc i itself (m: discs covering the point, ini: inside D_i); ident < 0 is
+    a clipping line (kout: half-planes the point lies outside of)."""
+    if ident >= 0:
+        m += sg
+        if ident == 0:
+            ini = sg > 0
+    else:
+        kout -= sg
+    return m, ini, kout
+
+
 @njit(cache=True)
 def _arc_integral(r2h, rho, cx, cy, dt, x0, y0, x1, y1):
     """∫ ω (origin o) along the counter-clockwise arc X_0 → X_1 (relative to o) of angle Δt
@@ -413,14 +427,7 @@ def disc_share(i, cu, cv, rho, nb_start, nb_index, nb_reverse, p_kind, p_base, p
         _sort(ev_t[lc], ne, order)
         for e in range(ne):
             a = order[e]
-            ident = ev_id[lc, a]
-            sg = ev_sg[lc, a]
-            if ident >= 0:
-                m += sg
-                if ident == 0:
-                    ini = sg > 0
-            else:
-                kout -= sg
+            m, ini, kout = _pass_event(ev_id[lc, a], ev_sg[lc, a], m, ini, kout)
             if kout != 0 or not ini:
                 continue
             if e + 1 < ne:
@@ -441,14 +448,7 @@ def disc_share(i, cu, cv, rho, nb_start, nb_index, nb_reverse, p_kind, p_base, p
         ini = False
         for e in range(ne - 1):
             a = order[e]
-            ident = lv_id[ql, a]
-            sg = lv_sg[ql, a]
-            if ident >= 0:
-                m += sg
-                if ident == 0:
-                    ini = sg > 0
-            else:
-                kout -= sg
+            m, ini, kout = _pass_event(lv_id[ql, a], lv_sg[ql, a], m, ini, kout)
             if kout == 0 and ini:
                 b = order[e + 1]
                 seg = 0.5 * (lv_x[ql, a] * lv_y[ql, b] - lv_y[ql, a] * lv_x[ql, b])
