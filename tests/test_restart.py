@@ -155,7 +155,10 @@ def test_interrupt_leaves_a_checkpoint_to_restart_from(reference, drop, tmp_path
      "fvpm restart: error: --set numerics.cfl=0.1: a restart continues the same run; only "
      "run.t_end, run.max_steps, run.checkpoint_interval can change"),
 ])
-def test_restart_errors_are_one_line(tmp_path, capsys, argv, expected):
+def test_restart_errors_are_one_line(tmp_path, capsys, monkeypatch, argv, expected):
+    """Also on a first run, when the kernels are not compiled yet: the compile notice comes
+    only after the inputs are known to be good."""
+    monkeypatch.setattr("fvpm.cases.kernels_cached", lambda: False)
     (tmp_path / "empty").mkdir()
     (tmp_path / "corrupt" / "checkpoints").mkdir(parents=True)
     (tmp_path / "corrupt" / "checkpoints" / "checkpoint_0000004.h5").write_bytes(b"junk")

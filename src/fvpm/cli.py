@@ -255,15 +255,12 @@ def _output_folder(text: str | None, case: str, overwrite: bool) -> Path:
 
 def _run(args) -> int:
     from fvpm.cases import load_case_config, run_case
-    from fvpm.compile_cache import kernels_cached
     from fvpm.run_control import StopRequest
 
     config = load_case_config(args.case, args.overrides)
     out = _output_folder(args.out, config.case, args.overwrite)
     args.out_folder = out
     log.info("fvpm run %s: output in %s", config.case, out)
-    if not kernels_cached():
-        log.info("compiling numba kernels (first run only, about a minute on 2 cores)...")
     with StopRequest(), _report_after(out):
         summary = run_case(args.case, out, args.overrides)
     if not args.quiet:
@@ -276,12 +273,9 @@ def _run(args) -> int:
 
 def _restart(args) -> int:
     from fvpm.cases import restart_case
-    from fvpm.compile_cache import kernels_cached
     from fvpm.run_control import StopRequest
 
     out = Path(args.dir)
-    if not kernels_cached():
-        log.info("compiling numba kernels (first run only, about a minute on 2 cores)...")
     with StopRequest(), _report_after(out):
         args.out_folder = out
         summary = restart_case(out, args.overrides)

@@ -1,8 +1,8 @@
 """Whether numba's on-disk cache already holds fvpm's kernels (so a run starts at once).
 
 Why: the first run after an install or a source change compiles every ``@njit(cache=True)``
-kernel, which takes about a minute on two cores with nothing printed meanwhile; the command
-line says so beforehand. The check is cheap and honest rather than exact: for each of the
+kernel, which takes about a minute on two cores with nothing printed meanwhile; the time
+loop (fvpm.solver.simulate) says so before its first evaluation, after the inputs are checked. The check is cheap and honest rather than exact: for each of the
 modules below (the heaviest kernels, used by every run) numba must have an index file
 (``*.nbi``) newer than the source, in ``__pycache__`` beside it or under ``NUMBA_CACHE_DIR``.
 A stale index of a changed function is not detected (numba then recompiles silently).

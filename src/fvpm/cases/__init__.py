@@ -4,6 +4,7 @@ parameters: default, type, check, allowed, unit, meaning), BASE (its settings of
 same function (PyClaw style). A bundled scene is a TOML file in ``scenes/`` (fvpm.scene), run
 by the generic case ``fvpm.cases.scene``."""
 
+import logging
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -16,8 +17,11 @@ from fvpm.cases import (
     static_drop,
     taylor_green,
 )
+from fvpm.compile_cache import kernels_cached
 from fvpm.config import Config, ConfigError, Rule, _did_you_mean, build_config
 from fvpm.scene import WALLS_NOT_SUPPORTED, scene_config
+
+log = logging.getLogger(__name__)
 
 __all__ = ["CASES", "SCENES", "case_descriptions", "load_case_config", "run_case",
            "read_toml", "restart_case", "RESTART_KEYS"]
@@ -99,9 +103,17 @@ def load_case_config(case_or_file: str, overrides=()) -> Config:
 def run_case(case_or_file: str, out_dir, overrides=()) -> dict:
     """Run a case; returns its summary dict (also written to out_dir/summary.json)."""
     config = load_case_config(case_or_file, overrides)
+    _compile_notice()
     if config.scene is not None:
         return scene.run(config, Path(out_dir))
     return CASES[config.case].run(config, Path(out_dir))
+
+
+def _compile_notice():
+    """Say that the kernels are compiling, once the inputs are known to be good (so that a
+    bad input still ends in one line) and before the first kernel runs."""
+    if not kernels_cached():
+        log.info("compiling numba kernels (first run only, about a minute on 2 cores)...")
 
 
 def restart_case(run_dir, overrides=()) -> dict:
@@ -135,6 +147,7 @@ def restart_case(run_dir, overrides=()) -> dict:
         toml = Path(tmp) / f"{path.stem}.toml"
         toml.write_text(checkpoint.config_toml, encoding="utf-8")
         config = load_case_config(str(toml), overrides)
+    _compile_notice()
     with resuming(checkpoint):
         if config.scene is not None:
             return scene.run(config, run_dir)
