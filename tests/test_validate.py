@@ -37,3 +37,34 @@ def test_validate_command_runs_a_case_and_writes_the_table(tmp_path, capsys):
     assert (out / "rotating-ball" / "summary.json").exists()
     assert "0 targets missed" in capsys.readouterr().out
     assert main(["validate", "--quick", "--cases", "rotating-ball", "--out", str(out)]) == 2
+
+
+def test_a_failed_case_is_a_missed_row_and_the_table_is_kept_after_each_case(tmp_path,
+                                                                               monkeypatch):
+    """A case that blows up does not lose the cases run before it, nor stop those after it:
+    it is one missed row with the failure's message, and validation.json says whether the
+    validation ran to its end (rewritten after every case)."""
+    import fvpm.validate as validation
+    from fvpm.solver import SimulationFailure
+
+    real = validation.run_case
+    seen = []
+
+    def run_case(case, out_dir, overrides):
+        if case == "taylor-green":
+            # the first case's table is on disk before the second case starts
+            seen.append(json.loads((tmp_path / "val" / "validation.json").read_text()))
+            raise SimulationFailure("t = 0.01 s, step 3: density of particle 7 is -1")
+        return real(case, out_dir, overrides)
+
+    monkeypatch.setattr(validation, "run_case", run_case)
+    checks = validation.validate(tmp_path / "val", quick=True,
+                                 cases=["rotating-ball", "taylor-green"])
+    assert seen[0]["complete"] is False and {c["case"] for c in seen[0]["checks"]} == {
+        "rotating-ball"}
+    failed = [c for c in checks if c.case == "taylor-green"]
+    assert len(failed) == 1 and failed[0].met is False
+    assert "density of particle 7" in failed[0].quantity
+    doc = json.loads((tmp_path / "val" / "validation.json").read_text())
+    assert doc["complete"] is True and doc["checks"][-1]["measured"] is None
+    assert "run failed: t = 0.01 s" in (tmp_path / "val" / "validation.md").read_text()

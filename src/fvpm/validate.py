@@ -21,6 +21,7 @@ import numba
 from fvpm.cases import run_case
 from fvpm.output.run_output import to_jsonable
 from fvpm.output.vtk import atomic_write
+from fvpm.solver import SimulationFailure
 
 __all__ = ["Check", "SUITE", "validate", "checks_of", "markdown_table"]
 
@@ -165,7 +166,12 @@ def markdown_table(checks: list[Check]) -> str:
 def validate(out_dir, quick: bool = False, cases=None, log=None) -> list[Check]:
     """Run the validation cases into out_dir/<case>/ and write out_dir/validation.md and
     validation.json. cases: a subset of SUITE (default: all that the mode runs; the quick
-    mode leaves out the cube drops). log: optional callable(str) for progress lines."""
+    mode leaves out the cube drops). log: optional callable(str) for progress lines.
+
+    The two files are rewritten after every case, so a validation that is killed keeps the
+    table of the cases it finished. A case that fails (SimulationFailure: its state blew up,
+    left the domain or its time step collapsed) is one missed row naming the failure, and the
+    other cases still run."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     names = list(cases) if cases else [c for c in SUITE if not quick or SUITE[c][0] is not None]
@@ -177,19 +183,31 @@ def validate(out_dir, quick: bool = False, cases=None, log=None) -> list[Check]:
         quick_set, full_set, _ = SUITE[case]
         overrides = (quick_set or []) if quick else full_set
         clock = time.perf_counter()
-        summary = run_case(case, out / case, overrides)
+        try:
+            summary = run_case(case, out / case, overrides)
+            checks += checks_of(case, summary["results"], summary["references"])
+        except SimulationFailure as exc:
+            checks.append(Check(case, f"run failed: {exc}", float("nan"), None, "completes",
+                                False))
         timing[case] = time.perf_counter() - clock
-        checks += checks_of(case, summary["results"], summary["references"])
         if log is not None:
             log(f"{case}: {timing[case]:.0f} s")
+        _write_tables(out, quick, names, timing, checks)
+    return checks
+
+
+def _write_tables(out: Path, quick: bool, names: list[str], timing: dict, checks: list[Check]):
+    """validation.md and validation.json of the cases run so far (``names`` all of them)."""
     stamp = datetime.now().astimezone().isoformat(timespec="seconds")
     machine = (f"{platform.node()}, {platform.processor() or platform.machine()}, "
                f"{numba.get_num_threads()} numba threads")
-    head = (f"# fvpm validation ({'quick' if quick else 'full'})\n\n{stamp}, {machine}\n\n")
-    runs = "\n".join(f"- `{c}`: {timing[c]:.0f} s, `{out / c}`" for c in names)
+    done = len(timing) == len(names)
+    state = "" if done else f" — in progress, {len(timing)} of {len(names)} cases run"
+    head = f"# fvpm validation ({'quick' if quick else 'full'}){state}\n\n{stamp}, {machine}\n\n"
+    runs = "\n".join(f"- `{c}`: {timing[c]:.0f} s, `{out / c}`" for c in timing)
     atomic_write(out / "validation.md", head + markdown_table(checks) + "\n\nRuns:\n\n"
                  + runs + "\n")
     atomic_write(out / "validation.json", json.dumps(to_jsonable(
-        {"date": stamp, "machine": machine, "quick": quick, "seconds": timing,
-         "checks": [asdict(c) for c in checks]}), indent=2, allow_nan=False))
-    return checks
+        {"date": stamp, "machine": machine, "quick": quick, "complete": done,
+         "seconds": timing, "checks": [asdict(c) for c in checks]}), indent=2,
+        allow_nan=False))
