@@ -14,18 +14,28 @@ peak memory is its own):
    particles are within the kernel support 2h = 2.6 Δx (the default fvpm scheme: mid-step
    exact geometry, second order, AUSM+-up, SSP-RK3), after a warm-up step (compilation
    excluded).
+3. fvpm's own dam break of the same problem: SPHERIC Test 2 as PySPH sets it up (a water
+   column 1.228 × 1.0 × 0.55 m against the back wall of a 3.22 × 1.0 × 1.0 m tank, open at
+   the top), the same spacing Δx, r = 1.3 Δx, the same sound speed c0 = 10 √(2 g 0.55) and
+   hydrostatic start, written as a scene (``[[wall]] kind = "box"``) and stepped with the
+   defaults of fvpm's wall cases (Rusanov flux). fvpm's walls are half-spaces, so PySPH's
+   obstacle block (a non-convex solid) is left out: fvpm steps the fluid alone, PySPH its
+   fluid among boundary and obstacle particles. Besides the cost per step, each code's
+   first time step gives the steps and the time it needs to reach the same end time
+   (``--t-end``): PySPH's Δt = 0.25 h/(1.1 c0) of ``dam_break_3d`` (its adaptive step
+   starts there), fvpm's from its own CFL limit.
 
 Both run on ``--threads`` cores (PySPH with --openmp when > 1, fvpm's numba threads). The
 table gives particles, neighbours of an interior particle, steps, wall time, particle-steps
 per second (PySPH counted over all its particles, and over the fluid alone), peak resident
 memory and the ratio of the costs per particle-step.
 
-Not compared yet: fvpm's own dam break needs solid walls (not in fvpm yet); and PySPH ships
-surface-tension examples in 2-D only, so the 3-D drop comparison needs a PySPH setup written
-for it. Compare numbers only within one run: the machine may be shared.
+Not compared yet: PySPH ships surface-tension examples in 2-D only, so the 3-D drop
+comparison needs a PySPH setup written for it. Compare numbers only within one run: the
+machine may be shared.
 
 Run:  python benchmarks/compare_pysph.py [--dx 0.05] [--steps 20] [--threads 1]
-                                         [--venv .venv-pysph]
+                                         [--t-end 1.0] [--venv .venv-pysph]
 """
 
 import argparse
@@ -42,6 +52,13 @@ from pathlib import Path
 SUPPORT = 2.6        # kernel support of PySPH's dam_break_3d in units of Δx (2h, h = 1.3 Δx)
 
 SPACING = 2.5e-4     # particle spacing [m] of the water block
+
+#: SPHERIC Test 2 as PySPH's dam_break_3d builds it (pysph.examples._db_geometry): tank and
+#: water column [m], gravity [m/s²]; its sound speed is 10 × the largest speed √(2 g H).
+TANK = (3.22, 1.0, 1.0)
+COLUMN = (1.228, 1.0, 0.55)
+GRAVITY = 9.81
+SOUND_SPEED = 10.0 * (2.0 * GRAVITY * COLUMN[2]) ** 0.5
 
 
 def interior_neighbours(reach: float) -> int:
@@ -83,6 +100,77 @@ def run_pysph(python: Path, dx: float, steps: int, threads: int) -> dict:
     return {"particles": total, "fluid": fluid, "wall": run, "peak_mb": peak}
 
 
+def pysph_time_step(dx: float) -> float:
+    """The first (and largest) time step of PySPH's dam_break_3d: 0.25 h0/(1.1 c0)."""
+    return 0.25 * (SUPPORT / 2.0) * dx / (1.1 * SOUND_SPEED)
+
+
+DAM_BREAK_SCENE = """
+[case]
+name = "spheric-dam-break"
+[fluid]
+density = 1000.0
+sound_speed = {c0!r}
+viscosity = 1.0e-3
+gravity = [0.0, 0.0, {gz!r}]
+[numerics]
+flux = "rusanov"
+[run]
+t_end = 1.0
+[initial]
+pressure = "hydrostatic"
+surface_height = {height!r}
+[[body]]
+shape = "box"
+centre = {centre!r}
+size = {size!r}
+spacing = {dx!r}
+kernel_ratio = {ratio!r}
+[[wall]]
+kind = "box"
+lower = [0.0, 0.0, 0.0]
+upper = {tank!r}
+faces = "-x +x -y +y -z"
+contact_angle = 90.0
+slip = "free"
+"""
+
+
+def _timed_steps(model, state, steps: int):
+    """Wall time of ``steps`` steps after one warm-up step, and the first step's Δt."""
+    ev = model.evaluate(state)
+    dt0 = model.time_step(state, ev)
+    state, ev = model.advance(state, dt0)                              # warm-up
+    clock = time.perf_counter()
+    for _ in range(steps):
+        state, ev = model.advance(state, model.time_step(state, ev))
+        state = model.in_spatial_order(model.wrap(state))
+    return time.perf_counter() - clock, dt0
+
+
+def fvpm_dam_break_child(dx: float, steps: int, threads: int) -> dict:
+    import numba
+
+    from fvpm.cases import load_case_config
+    from fvpm.scene import scene_state
+    from fvpm.solver import Model
+
+    numba.set_num_threads(threads)
+    # the column's particle centres fill [Δx/2, L − Δx/2] in each direction, as PySPH's
+    text = DAM_BREAK_SCENE.format(
+        c0=SOUND_SPEED, gz=-GRAVITY, height=COLUMN[2], dx=dx, ratio=SUPPORT / 2.0,
+        centre=[0.5 * c for c in COLUMN], size=list(COLUMN), tank=list(TANK))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "spheric-dam-break.toml"
+        path.write_text(text, encoding="utf-8")
+        config = load_case_config(str(path))
+    state, domain, spacing = scene_state(config)
+    model = Model(config, domain, reference_spacing=spacing)
+    wall, dt0 = _timed_steps(model, model.prepare(state), steps)
+    return {"particles": len(state.radii), "wall": wall, "dt": dt0,
+            "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
 def fvpm_child(n: int, steps: int, threads: int) -> dict:
     import numba
     import numpy as np
@@ -99,15 +187,18 @@ def fvpm_child(n: int, steps: int, threads: int) -> dict:
     model = Model(config, reference_spacing=dx)
     state = model.prepare(fluid_state(centres, radii, config.fluid.density,
                                       np.zeros_like(centres)))
-    ev = model.evaluate(state)
-    state, ev = model.advance(state, model.time_step(state, ev))      # warm-up
-    clock = time.perf_counter()
-    for _ in range(steps):
-        state, ev = model.advance(state, model.time_step(state, ev))
-        state = model.in_spatial_order(model.wrap(state))
-    wall = time.perf_counter() - clock
+    wall, _ = _timed_steps(model, state, steps)
     return {"particles": len(radii), "wall": wall,
             "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
+def _child(args, kind: str, value) -> dict:
+    out = subprocess.run([sys.executable, __file__, kind, str(value), "--steps",
+                          str(args.steps), "--threads", str(args.threads)],
+                         capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"fvpm child {kind} failed:\n{out.stderr[-3000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def main(argv=None):
@@ -115,39 +206,56 @@ def main(argv=None):
     p.add_argument("--dx", type=float, default=0.05, help="PySPH spacing [m] (default 0.05)")
     p.add_argument("--steps", type=int, default=20, help="timed steps of each code")
     p.add_argument("--threads", type=int, default=1, help="cores for each code (default 1)")
+    p.add_argument("--t-end", type=float, default=1.0,
+                   help="end time [s] of the time-to-solution column (default 1)")
     p.add_argument("--venv", default=".venv-pysph", help="PySPH's virtual environment")
     p.add_argument("--fvpm-child", type=int, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--fvpm-dam-break-child", type=float, default=None, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.fvpm_child is not None:
         print(json.dumps(fvpm_child(args.fvpm_child, args.steps, args.threads)))
         return 0
+    if args.fvpm_dam_break_child is not None:
+        print(json.dumps(fvpm_dam_break_child(args.fvpm_dam_break_child, args.steps,
+                                              args.threads)))
+        return 0
     python = ensure_pysph(Path(args.venv).absolute())
     sph = run_pysph(python, args.dx, args.steps, args.threads)
     n = max(2, round(sph["fluid"] ** (1.0 / 3.0)))
-    out = subprocess.run([sys.executable, __file__, "--fvpm-child", str(n), "--steps",
-                          str(args.steps), "--threads", str(args.threads)],
-                         capture_output=True, text=True, check=True)
-    fv = json.loads(out.stdout.strip().splitlines()[-1])
+    block = _child(args, "--fvpm-child", n)
+    dam = _child(args, "--fvpm-dam-break-child", args.dx)
     nb = interior_neighbours(SUPPORT)
+    dt_sph = pysph_time_step(args.dx)
     rows = [
-        ("PySPH dam_break_3d (all)", sph["particles"], sph["wall"], sph["peak_mb"]),
-        ("PySPH dam_break_3d (fluid)", sph["fluid"], sph["wall"], sph["peak_mb"]),
-        ("fvpm block, r = 1.3 dx", fv["particles"], fv["wall"], fv["peak_mb"]),
+        ("PySPH dam_break_3d (all)", sph["particles"], sph["wall"], sph["peak_mb"], dt_sph),
+        ("PySPH dam_break_3d (fluid)", sph["fluid"], sph["wall"], sph["peak_mb"], dt_sph),
+        ("fvpm block, r = 1.3 dx", block["particles"], block["wall"], block["peak_mb"], None),
+        ("fvpm dam break, r = 1.3 dx", dam["particles"], dam["wall"], dam["peak_mb"],
+         dam["dt"]),
     ]
-    print(f"{args.threads} thread(s), {args.steps} steps each, interior neighbours {nb} "
-          f"(support {SUPPORT} dx)")
+    print(f"{args.threads} thread(s), {args.steps} steps each, dx = {args.dx} m, c0 = "
+          f"{SOUND_SPEED:.2f} m/s, interior neighbours {nb} (support {SUPPORT} dx)")
     print(f"{'code / problem':<30}{'particles':>10}{'wall [s]':>10}{'p-steps/s':>12}"
-          f"{'µs/p-step':>11}{'peak MB':>9}")
-    cost = {}
-    for name, count, wall, peak in rows:
+          f"{'µs/p-step':>11}{'peak MB':>9}{'dt [s]':>10}{'steps':>8}{'to t_end [s]':>14}")
+    cost, finish = {}, {}
+    for name, count, wall, peak, dt in rows:
         rate = count * args.steps / wall
         cost[name] = 1e6 / rate
-        print(f"{name:<30}{count:>10}{wall:>10.2f}{rate:>12,.0f}{cost[name]:>11.1f}{peak:>9.0f}")
-    f = cost["fvpm block, r = 1.3 dx"]
-    print(f"fvpm / PySPH cost per particle-step: {f / cost['PySPH dam_break_3d (all)']:.1f} "
-          f"(all PySPH particles), {f / cost['PySPH dam_break_3d (fluid)']:.1f} (fluid only)")
-    print("dam break with fvpm: needs solid walls (not yet in fvpm); 3-D drop: PySPH ships "
-          "2-D surface-tension examples only")
+        line = f"{name:<30}{count:>10}{wall:>10.2f}{rate:>12,.0f}{cost[name]:>11.1f}{peak:>9.0f}"
+        if dt is not None:
+            n_steps = args.t_end / dt
+            finish[name] = n_steps * wall / args.steps
+            line += f"{dt:>10.2e}{n_steps:>8.0f}{finish[name]:>14.0f}"
+        print(line)
+    for name in ("fvpm block, r = 1.3 dx", "fvpm dam break, r = 1.3 dx"):
+        f = cost[name]
+        print(f"{name}: fvpm / PySPH cost per particle-step "
+              f"{f / cost['PySPH dam_break_3d (all)']:.1f} (all PySPH particles), "
+              f"{f / cost['PySPH dam_break_3d (fluid)']:.1f} (fluid only)")
+    print(f"time to t = {args.t_end} s of the dam break (first-step Δt, no output), fvpm / "
+          f"PySPH: {finish['fvpm dam break, r = 1.3 dx'] / finish['PySPH dam_break_3d (all)']:.1f}"
+          " (fvpm without PySPH's obstacle)")
+    print("3-D drop: not compared (PySPH ships 2-D surface-tension examples only)")
     return 0
 
 

@@ -7,7 +7,13 @@ import pytest
 from conftest import central_differences
 
 from fvpm.particles import cubic_lattice
-from fvpm.surface_tension import free_surface_area, free_surface_area_gradient
+from fvpm.geometry import compute_geometry
+from fvpm.particles import lattice_ball
+from fvpm.surface_tension import (
+    dilation_stiffness,
+    free_surface_area,
+    free_surface_area_gradient,
+)
 
 
 def richardson_gradient(centres, radii, h):
@@ -65,3 +71,26 @@ def test_fully_covered_particles_feel_nothing():
     g = free_surface_area_gradient(centres, radii)
     inner = np.all((centres > 1.5) & (centres < 2.5), axis=1)
     assert np.abs(g[inner]).max() == 0.0
+
+
+def test_dilation_stiffness_is_the_dilation_derivative_of_area_over_volume():
+    """S = (R/2)(dA/dλ)/(dV/dλ) for centres λx (radii fixed), against central differences in
+    λ of the exact union area Σ A_i and volume Σ V_i of a jittered lattice ball (an
+    independent path: no gradient, no exposed vector), and independent of the origin."""
+    centres, radii = lattice_ball(1.0, 0.25, 1.2)
+    centres = centres + np.random.default_rng(3).uniform(-0.02, 0.02, centres.shape)
+
+    def sums(lam):
+        g = compute_geometry(lam * centres, radii)
+        return g.exposed_area.sum(), g.volume.sum()
+
+    h = 1e-5
+    (a_up, v_up), (a_dn, v_dn) = sums(1.0 + h), sums(1.0 - h)
+    radius = (3.0 * sums(1.0)[1] / (4.0 * np.pi)) ** (1.0 / 3.0)
+    fd = 0.5 * radius * (a_up - a_dn) / (v_up - v_dn)
+    s = dilation_stiffness(centres, radii)
+    # measured 2.3e-11 relative (1.9e-9 at h = 1e-4: the O(h²) truncation; 2.2e-11 at 1e-6)
+    assert abs(s / fd - 1.0) < 1e-9
+    assert abs(dilation_stiffness(centres + [5.0, -3.0, 2.0], radii) / s - 1.0) < 1e-12
+    # a lattice ball's union is stiffer than a sphere (measured 1.293 here)
+    assert 1.1 < s < 1.5

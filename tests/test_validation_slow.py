@@ -59,6 +59,17 @@ def test_static_drop_correction_factor(static_drop_runs):
         assert r["mass_drift_relative"] < 1e-12
 
 
+def test_static_drop_laplace_error_is_the_dilation_stiffness(static_drop_runs):
+    """The Laplace error is set by the arrangement the drop relaxes to: Δp/(2γ/R) = c S, S
+    the dilation stiffness of the final state (virial of a drop at uniform pressure; exact
+    for a uniform pressure). Measured apart by 0.07–0.86 % over R/Δx = 4, 6, 8 with and
+    without the factor (S = 1.197, 1.187, 1.184 with it), the residual being the non-uniform
+    pressure near the surface and the averaging over the last third of the run."""
+    for r in static_drop_runs:
+        assert abs(r["laplace_error"] - r["laplace_error_virial"]) < 0.015
+        assert 1.1 < r["dilation_stiffness"] < 1.3
+
+
 @pytest.fixture(scope="module")
 def oscillating_drop_runs(tmp_path_factory):
     return run_case("oscillating-drop", tmp_path_factory.mktemp("osc"))["results"]["runs"]

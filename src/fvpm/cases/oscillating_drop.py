@@ -57,7 +57,10 @@ def deformation(state) -> float:
     return float(np.dot(w, rel[:, 2] ** 2 - 0.5 * (rel[:, 0] ** 2 + rel[:, 1] ** 2)))
 
 
-def _one(config, out_dir, correction, name):
+def run_one(config, out_dir, correction: bool, name: str) -> dict:
+    """One run of the case with eq 29's correction on or off (:func:`run` makes two, one of
+    each): run_with_output's dict, with the deformation signal (t, D) and the damped-sine
+    fit (ω, τ, offset, amplitude, phase) added. Also read by benchmarks/dissipation_scan.py."""
     cfg = with_correction(config, correction)
     radius = config.param("drop_radius")
     dx = radius / config.param("resolution")
@@ -111,8 +114,8 @@ def _one(config, out_dir, correction, name):
 def run(config, out_dir: Path) -> dict:
     out_dir = Path(out_dir)
     default = config.numerics.surface_tension_correction
-    main = _one(config, out_dir, default, NAME)
-    other = _one(config, out_dir / ("nocorr" if default else "corr"), not default,
+    main = run_one(config, out_dir, default, NAME)
+    other = run_one(config, out_dir / ("nocorr" if default else "corr"), not default,
                  f"{NAME} ({'without' if default else 'with'} correction)")
     results = {"runs": [main["results"], other["results"]]}
     refs = main["references"]

@@ -9,6 +9,12 @@ the ringing without changing the equilibrium, which does not depend on μ. The n
 speed a = 2.5 m/s keeps Δp/(ρ0 a²) ≈ 2 %. Δp, R and Ca are averaged over
 the last third of the run. R is the radius of the sphere of the same volume as the union of
 the balls (Σ V_i). Each resolution is run with and without the correction factor of eq 29.
+
+Each run also reports the dilation stiffness S of its final arrangement
+(:func:`fvpm.surface_tension.dilation_stiffness`: the union's dA/dV under a dilation of the
+centres over a sphere's 2/R) and the Laplace error c S − 1 that the virial of a uniformly
+pressurised drop predicts for the factor c used: the difference from the measured error is
+what the pressure field's non-uniformity and the averaging add.
 """
 
 from pathlib import Path
@@ -25,6 +31,7 @@ from fvpm.cases.common import (
 )
 from fvpm.particles import lattice_ball
 from fvpm.solver import fluid_state
+from fvpm.surface_tension import correction_factor, dilation_stiffness
 
 NAME = "static-drop"
 DESCRIPTION = "drop at rest at three resolutions: Laplace pressure 2γ/R, spurious currents"
@@ -60,9 +67,16 @@ def _one(config, out_dir, n, correction, name):
         dp = float(np.mean([x["pressure_jump"] for x in samples]))
         rad = float(np.mean([x["radius"] for x in samples]))
         laplace = 2.0 * gamma / rad
+        # the Laplace error the surface energy must give on the final arrangement, by the
+        # virial of a uniformly pressurised drop: Δp/(2γ/R) = c S (dilation_stiffness)
+        stiffness = dilation_stiffness(final.positions, final.radii)
+        factor = (float(correction_factor(np.array([0]), np.array([0]), final.radii, dx)[0])
+                  if correction else 1.0)
         res = {"resolution": n, "particles": len(radii), "correction": correction,
                "pressure_jump_Pa": dp, "radius_m": rad, "young_laplace_Pa": laplace,
                "laplace_error": dp / laplace - 1.0,
+               "dilation_stiffness": stiffness, "correction_factor": factor,
+               "laplace_error_virial": factor * stiffness - 1.0,
                "capillary_number": float(mu * np.mean([x["max_speed"] for x in samples]) / gamma)}
         res.update(conservation_results(rows))
         return res, {"young_laplace_Pa": laplace}

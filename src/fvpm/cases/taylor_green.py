@@ -86,7 +86,9 @@ def run(config, out_dir: Path) -> dict:
             lam = -np.log(e1 / e0) / final.t
             holes = [r["t"] for r in rows if r["free_surface_area"] > 0.0]
             row = {"n": n, "particles": len(state.radii), "dx": length / n,
-                   "decay_rate": lam, "decay_rate_error": abs(lam / rate - 1.0),
+                   "decay_rate": lam,
+                   # an inviscid run (ν = 0, benchmarks/dissipation_scan.py) has no reference
+                   "decay_rate_error": abs(lam / rate - 1.0) if rate > 0.0 else None,
                    "first_hole_time": holes[0] if holes else None}
             row.update(conservation_results(rows))
             return row, {"decay_rate": rate}
@@ -96,7 +98,8 @@ def run(config, out_dir: Path) -> dict:
         table.append(out["results"])
         energy_curves[n] = [(r["t"], r["kinetic_energy"]) for r in out["rows"]]
     orders = []
-    for a, b in zip(table[:-1], table[1:]):
+    pairs = zip(table[:-1], table[1:]) if rate > 0.0 else ()     # no order without viscosity
+    for a, b in pairs:
         orders.append(float(np.log(a["decay_rate_error"] / b["decay_rate_error"])
                             / np.log(b["n"] / a["n"])))
     results = {"resolutions": table, "observed_orders": orders,

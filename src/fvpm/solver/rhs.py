@@ -334,27 +334,33 @@ def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
         fmom[p, 2] = area * f3
         if mu > 0.0:
             dd = d0 * d0 + d1 * d1 + d2 * d2
-            g = np.empty((3, 3))         # g[a, b] = ∂C_a/∂x_b at the interface
-            for aa in range(3):
-                dc = vel[j, aa] - vel[i, aa]
-                gd = 0.0
-                for bb in range(3):
-                    g[aa, bb] = 0.5 * (grad[i, aa + 1, bb] + grad[j, aa + 1, bb])
-                gd = g[aa, 0] * d0 + g[aa, 1] * d1 + g[aa, 2] * d2
-                corr = (dc - gd) / dd
-                g[aa, 0] += corr * d0
-                g[aa, 1] += corr * d1
-                g[aa, 2] += corr * d2
-            div = g[0, 0] + g[1, 1] + g[2, 2]
-            for aa in range(3):
-                t = 0.0
-                for bb in range(3):
-                    s = mu * (g[aa, bb] + g[bb, aa])
-                    if aa == bb:
-                        s -= mu * (2.0 / 3.0) * div
-                    t += s * delta[p, bb]
-                fmom[p, aa] -= t         # traction s·Δ_ij acts on i, its opposite on j
+            # g_ab = ∂C_a/∂x_b at the interface (scalars: nothing allocated per pair)
+            g00, g01, g02 = _interface_velocity_gradient(vel, grad, i, j, 0, d0, d1, d2, dd)
+            g10, g11, g12 = _interface_velocity_gradient(vel, grad, i, j, 1, d0, d1, d2, dd)
+            g20, g21, g22 = _interface_velocity_gradient(vel, grad, i, j, 2, d0, d1, d2, dd)
+            div = g00 + g11 + g22
+            iso = mu * (2.0 / 3.0) * div
+            dx_, dy_, dz_ = delta[p, 0], delta[p, 1], delta[p, 2]
+            # traction s·Δ_ij, s = μ(g + gᵀ) − ⅔ μ (∇·C) I, acts on i, its opposite on j
+            fmom[p, 0] -= ((0.0 + (mu * (g00 + g00) - iso) * dx_) + mu * (g01 + g10) * dy_) \
+                + mu * (g02 + g20) * dz_
+            fmom[p, 1] -= ((0.0 + mu * (g10 + g01) * dx_) + (mu * (g11 + g11) - iso) * dy_) \
+                + mu * (g12 + g21) * dz_
+            fmom[p, 2] -= ((0.0 + mu * (g20 + g02) * dx_) + mu * (g21 + g12) * dy_) \
+                + (mu * (g22 + g22) - iso) * dz_
     return fm, fmom, q
+
+
+@njit(cache=True, inline="always")
+def _interface_velocity_gradient(vel, grad, i, j, a, d0, d1, d2, dd):
+    """Row a of ∇C at the interface of i and j, d = x_j − x_i, dd = |d|²: the mean of the two
+    particles' gradients with its component along d replaced by the difference quotient,
+    ḡ + ((C_j − C_i)_a − ḡ·d) d/|d|² (so that it is consistent with the jump along the pair)."""
+    g0 = 0.5 * (grad[i, a + 1, 0] + grad[j, a + 1, 0])
+    g1 = 0.5 * (grad[i, a + 1, 1] + grad[j, a + 1, 1])
+    g2 = 0.5 * (grad[i, a + 1, 2] + grad[j, a + 1, 2])
+    corr = ((vel[j, a] - vel[i, a]) - (g0 * d0 + g1 * d1 + g2 * d2)) / dd
+    return g0 + corr * d0, g1 + corr * d1, g2 + corr * d2
 
 
 @njit(cache=True, parallel=True)

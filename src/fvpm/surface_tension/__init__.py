@@ -1,8 +1,12 @@
 """Surface tension from the exact free-surface area (paper §IV, eq 22–29, docs/method.md §6)."""
 
-from fvpm.surface_tension.area import free_surface_area, free_surface_area_gradient
+from fvpm.surface_tension.area import (
+    dilation_stiffness,
+    free_surface_area,
+    free_surface_area_gradient,
+)
 from fvpm.surface_tension.forces import correction_factor, surface_tension_flux, wall_surface_force
 from fvpm.surface_tension.wetting import wetted_area_gradient
 
-__all__ = ["free_surface_area", "free_surface_area_gradient", "correction_factor",
+__all__ = ["dilation_stiffness", "free_surface_area", "free_surface_area_gradient", "correction_factor",
            "surface_tension_flux", "wall_surface_force", "wetted_area_gradient"]

@@ -16,7 +16,7 @@ import numpy as np
 
 from fvpm.geometry import compute_geometry
 
-__all__ = ["free_surface_area", "free_surface_area_gradient"]
+__all__ = ["free_surface_area", "free_surface_area_gradient", "dilation_stiffness"]
 
 
 def free_surface_area(centres, radii, box=None, walls=None) -> float:
@@ -29,3 +29,26 @@ def free_surface_area_gradient(centres, radii, box=None, walls=None) -> np.ndarr
     """(N, 3) [m] ∂A_LA/∂x_i for every ball centre, with the walls' cut (its contact-line part
     included); inputs as in compute_geometry."""
     return compute_geometry(centres, radii, box, walls).free_surface_gradient
+
+
+def dilation_stiffness(centres, radii) -> float:
+    """S = (R/2) (Σ_i x_i·∂A/∂x_i) / (Σ_i x_i·E_i) [-] of a free drop (no walls, no box):
+    the dA/dV of the union of balls under a uniform dilation of the centres (radii fixed),
+    over the 2/R of a sphere, R the radius of the sphere of the union volume Σ V_i.
+
+    Why: in a drop at rest with a uniform pressure p the net pressure force on ball i is
+    p B_i = p E_i (its interior faces; none acts on the free surface), and it balances the
+    surface force γ c ∂A/∂x_i (c: eq 29's factor, or 1). Dotting with x_i and summing,
+    p = γ c (Σ x_i·∂A/∂x_i)/(Σ x_i·E_i), i.e. Δp/(2γ/R) = c S exactly, whatever the
+    arrangement. Both sums are d/dλ of A(λx) and V(λx) at λ = 1 (E_i = ∂V/∂x_i) and do not
+    depend on the origin (Σ ∂A/∂x_i = Σ E_i = 0). S of a smooth sphere is 1; the union of
+    balls is stiffer (S ≈ 1.18–1.20 for lattice drops relaxed at r/Δx = 1.2), so S says
+    which Laplace error a surface-energy model with factor c must give on that arrangement.
+    """
+    x = np.asarray(centres, dtype=np.float64)
+    g = compute_geometry(x, radii)
+    x = x - x.mean(axis=0)
+    radius = (3.0 * g.volume.sum() / (4.0 * np.pi)) ** (1.0 / 3.0)
+    area_rate = np.einsum("ij,ij->", x, g.free_surface_gradient)
+    volume_rate = np.einsum("ij,ij->", x, g.exposed_vector)
+    return float(0.5 * radius * area_rate / volume_rate)

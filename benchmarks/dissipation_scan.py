@@ -1,0 +1,113 @@
+"""Numerical dissipation of each scheme choice, measured on inviscid flows (issue: fidelity).
+
+For every scheme (interface flux, reconstruction order, slope limiter, AUSM+-up's M_inf) the
+script runs
+
+1. the n = 2 oscillation of an **inviscid** water drop (``oscillating-drop`` with
+   ``fluid.viscosity = 0``, R/Δx = ``--resolution``): with no viscosity the exact oscillation
+   does not decay, so the fitted decay time τ is the scheme's own. The table gives the
+   amplitude lost per period, 1 − exp(−T/τ), and the period error against Rayleigh's;
+2. optionally (``--taylor-green N``) the **inviscid** Taylor–Green vortex at n = N to
+   t = 0.08 L/U (before the Lagrangian particles open holes at ≈ 0.09, see the case): the
+   kinetic energy lost, 1 − E(t)/E(0), which is zero for the exact solution.
+
+``--viscous`` adds, for the first scheme, the drop with the viscosity that makes the
+viscous decay time R²/(5ν) three Rayleigh periods: the fitted τ against R²/(5ν) says whether
+the scheme's damping is small beside the physical one.
+
+Run:  python benchmarks/dissipation_scan.py [--resolution 5] [--taylor-green 16] [--viscous]
+          [--schemes ausm+up/van-albada/2 ausm+up/none/2 rusanov/none/2 ...]
+          [--set KEY=VALUE ...]
+
+A scheme is flux/limiter/order[/mach_cutoff]. Each drop run takes about a minute at the
+default resolution on two cores, the Taylor–Green run about two at n = 16.
+"""
+
+import argparse
+import math
+import sys
+import tempfile
+import time
+
+from fvpm.cases import load_case_config, run_case
+from fvpm.cases import oscillating_drop
+
+DEFAULT_SCHEMES = ("ausm+up/van-albada/2", "ausm+up/minmod/2", "ausm+up/none/2",
+                   "ausm+up/van-albada/1", "rusanov/van-albada/2", "rusanov/none/2")
+
+
+def scheme_settings(text: str) -> list[str]:
+    """"flux/limiter/order[/mach_cutoff]" → --set texts."""
+    parts = text.split("/")
+    if len(parts) not in (3, 4):
+        raise SystemExit(f"--schemes {text!r}: expected flux/limiter/order[/mach_cutoff]")
+    sets = [f'numerics.flux="{parts[0]}"', f'numerics.limiter="{parts[1]}"',
+            f"numerics.order={parts[2]}"]
+    if len(parts) == 4:
+        sets.append(f"numerics.mach_cutoff={parts[3]}")
+    return sets
+
+
+def drop(sets: list[str], out: str, viscosity: float = 0.0) -> dict:
+    """The oscillating drop's period error, decay time and loss per period."""
+    config = load_case_config("oscillating-drop", sets + [f"fluid.viscosity={float(viscosity)!r}"])
+    r = oscillating_drop.run_one(config, out, config.numerics.surface_tension_correction,
+                                 "dissipation scan")["results"]
+    period, tau = r["period_s"], r["decay_time_s"]
+    loss = 1.0 - math.exp(-period / tau) if tau and tau > 0 else float("nan")
+    return {"period_error": r["period_error"], "tau": tau, "loss": loss,
+            "rayleigh_period": period / (1.0 + r["period_error"]), "radius": r["radius_m"]}
+
+
+def taylor_green(sets: list[str], n: int, out: str) -> float:
+    """1 − E(t_end)/E(0) of the inviscid Taylor–Green vortex at resolution n."""
+    summary = run_case("taylor-green", out, sets + ["fluid.viscosity=0.0",
+                                                    f"case.resolutions=[{n}]"])
+    row = summary["results"]["resolutions"][0]
+    t_end = load_case_config("taylor-green", sets).run.t_end
+    return 1.0 - math.exp(-row["decay_rate"] * t_end)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--resolution", type=int, default=5, help="drop R/Δx (default 5)")
+    p.add_argument("--taylor-green", type=int, default=None, metavar="N",
+                   help="also the inviscid Taylor–Green vortex at n = N")
+    p.add_argument("--viscous", action="store_true",
+                   help="also the first scheme with ν such that R²/(5ν) = 3 periods")
+    p.add_argument("--schemes", nargs="+", default=list(DEFAULT_SCHEMES))
+    p.add_argument("--set", action="append", default=[], dest="sets",
+                   help="further KEY=VALUE settings for every run")
+    args = p.parse_args(argv)
+    base = args.sets + [f"case.resolution={args.resolution}"]
+    print(f"| scheme (flux/limiter/order[/M_inf]) | drop R/Δx = {args.resolution}: amplitude "
+          "lost per period | period error | decay time [ms] |"
+          + (f" Taylor–Green n = {args.taylor_green}: energy lost to t = 0.08 |"
+             if args.taylor_green else ""), flush=True)
+    print("|---|---|---|---|" + ("---|" if args.taylor_green else ""), flush=True)
+    first = None
+    with tempfile.TemporaryDirectory() as tmp:
+        for k, text in enumerate(args.schemes):
+            sets = scheme_settings(text)
+            clock = time.perf_counter()
+            d = drop(base + sets, f"{tmp}/drop{k}")
+            first = first or (sets, d)
+            row = f"| {text} | {d['loss']:.3f} | {d['period_error']:+.4f} | {d['tau'] * 1e3:.1f} |"
+            if args.taylor_green:
+                tg_sets = args.sets + sets
+                row += f" {taylor_green(tg_sets, args.taylor_green, f'{tmp}/tg{k}'):.4f} |"
+            print(row + f" <!-- {time.perf_counter() - clock:.0f} s -->", flush=True)
+        if args.viscous:
+            sets, d = first
+            density = load_case_config("oscillating-drop", base).fluid.density
+            nu = d["radius"] ** 2 / (5.0 * 3.0 * d["rayleigh_period"])
+            v = drop(base + sets, f"{tmp}/viscous", viscosity=nu * density)
+            ref = d["radius"] ** 2 / (5.0 * nu)
+            print(f"\nviscous check, {args.schemes[0]}: μ = {nu * density:.4g} Pa s, fitted "
+                  f"τ = {v['tau'] * 1e3:.2f} ms against R²/(5ν) = {ref * 1e3:.2f} ms "
+                  f"({v['tau'] / ref - 1.0:+.1%})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
