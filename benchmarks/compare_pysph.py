@@ -156,7 +156,8 @@ def fvpm_dam_break_child(dx: float, steps: int, threads: int) -> dict:
     from fvpm.solver import Model
 
     numba.set_num_threads(threads)
-    # the column's particle centres fill [Δx/2, L − Δx/2] in each direction, as PySPH's
+    # the box body is filled on fvpm's own lattice at spacing Δx (5500 particles at
+    # Δx = 0.05 m, against PySPH's 5016 fluid particles; the table shows both counts)
     text = DAM_BREAK_SCENE.format(
         c0=SOUND_SPEED, gz=-GRAVITY, height=COLUMN[2], dx=dx, ratio=SUPPORT / 2.0,
         centre=[0.5 * c for c in COLUMN], size=list(COLUMN), tank=list(TANK))
