@@ -6,7 +6,8 @@ into ``DIR/<case>/``; this module only reads the results it returns and compares
 the references and targets below, which are those of the project's issues (they are not
 fitted to the results: a target that is missed shows as missed, with the measured value).
 ``quick`` runs reduced resolutions and end times (about a quarter of an hour on two cores);
-the full set runs each case's own defaults and the paper-scale cube drop (hours).
+the full set runs each case's own defaults and the paper-scale cube drop (about two hours
+on two cores: 1 h 58 min on 2026-12-15, on a machine shared with other jobs).
 """
 
 import json
