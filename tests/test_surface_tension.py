@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 from conftest import central_differences
 
-from fvpm.particles import cubic_lattice
 from fvpm.geometry import compute_geometry
-from fvpm.particles import lattice_ball
+from fvpm.particles import cubic_lattice, lattice_ball
 from fvpm.surface_tension import (
     dilation_stiffness,
     free_surface_area,
@@ -94,3 +93,5 @@ def test_dilation_stiffness_is_the_dilation_derivative_of_area_over_volume():
     assert abs(dilation_stiffness(centres + [5.0, -3.0, 2.0], radii) / s - 1.0) < 1e-12
     # a lattice ball's union is stiffer than a sphere (measured 1.293 here)
     assert 1.1 < s < 1.5
+    with pytest.raises(ValueError, match="no free surface"):
+        dilation_stiffness(np.zeros((1, 3)), np.ones(1))     # one ball: both sums vanish

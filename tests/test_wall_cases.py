@@ -10,8 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from fvpm.cases import run_case
+from fvpm.cases import load_case_config, run_case
+from fvpm.cases.sessile_drop import floor, initial_drop
+from fvpm.cases.wall_analysis import spherical_cap
 from fvpm.cases.wall_drops import cap_angle_from_volume
+from fvpm.geometry import compute_geometry
 
 MASS_DRIFT_MAX = 1e-12       # measured ≤ 3e-13 (drop impact, 4700 steps)
 MOMENTUM_DRIFT_MAX = 1e-10   # measured ≤ 3e-13 (normalised by the impulses)
@@ -58,6 +61,27 @@ def test_sessile_drop_short(tmp_path):
     h_hemi = np.genfromtxt(tmp_path / "theta60" / "drop_shape.csv", delimiter=",", names=True)
     assert h_ball["height"][0] > 1.3 * h_hemi["height"][0]
 
+
+
+def test_sessile_cap_start_is_the_cap_of_each_angle():
+    """initial_shape = "cap": the lattice centres inside the spherical cap of the nominal
+    volume ⅔πR³ at the run's contact angle, so the start already has roughly that angle
+    (measured from the exact volume and wetted area at R/Δx = 6: 54.4°, 93.4°, 128.3° for
+    40°, 90°, 140°: the union of balls overhangs the cap by up to r)."""
+    config = load_case_config("sessile-drop", ['case.initial_shape="cap"'])
+    measured = []
+    for deg in (40, 90, 140):
+        pos, radii, dx = initial_drop(config, deg)
+        r_cap, height, _ = spherical_cap(2.0 / 3.0 * math.pi * 1e-9, math.radians(deg))
+        centre = np.array([0.0, 0.0, height - r_cap])
+        assert np.all(pos[:, 2] > 0.0)
+        assert np.all(np.linalg.norm(pos - centre, axis=1) <= r_cap * (1.0 + 1e-12))
+        wall = floor(deg)
+        g = compute_geometry(pos, radii, walls=(wall.wall_points, wall.wall_normals))
+        base = math.sqrt(g.wall_area.sum() / math.pi)
+        measured.append(math.degrees(cap_angle_from_volume(g.volume.sum(), base)))
+    assert measured == sorted(measured)
+    assert all(abs(m - deg) < 15.0 for m, deg in zip(measured, (40, 90, 140)))
 
 def test_drop_impact_short(tmp_path):
     res = run_case("drop-impact-hydrophilic", tmp_path, [

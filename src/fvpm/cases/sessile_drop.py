@@ -3,7 +3,10 @@
 A hemisphere of radius R on the floor z = 0 (a cubic lattice, R/Δx = `resolution`, the lowest
 layer at Δx/2) — or, with `initial_shape = "ball"`, a lattice ball of the same volume resting
 on the floor (its lowest balls cut 0.3 Δx deep), so that a contact angle above 90° is
-approached from above instead of from below (contact-angle hysteresis) — relaxes under
+approached from above instead of from below (contact-angle hysteresis), or with
+`initial_shape = "cap"` the spherical cap of that volume at the run's own contact angle (the
+drop then only corrects its discretisation, and cannot gather the momentum with which a
+retracting hemisphere leaves a 140° wall at R/Δx = 10) — relaxes under
 surface tension and wetting (energy γ(A_LA − cos θ A_LS),
 docs/method.md §7) to the spherical cap of its volume at the contact angle θ. The viscosity
 (default 0.05 Pa s) damps the relaxation; gravity is off (Bond number 0). Measured over the
@@ -33,10 +36,11 @@ PARAMS = {
     "resolution": (6, int, lambda v: v >= 3, ">= 3", "-", "R/Δx of the initial hemisphere"),
     "kernel_ratio": (1.2, float, lambda v: 0.87 <= v <= 2.0, "in [0.87, 2]", "-",
                      "kernel radius over lattice spacing, r/Δx"),
-    "initial_shape": ("hemisphere", str, lambda v: v in ("hemisphere", "ball"),
-                      "one of 'hemisphere', 'ball'", "-",
-                      "the drop at t = 0: a hemisphere of radius R, or a resting ball of the "
-                      "same volume"),
+    "initial_shape": ("hemisphere", str, lambda v: v in ("hemisphere", "ball", "cap"),
+                      "one of 'hemisphere', 'ball', 'cap'", "-",
+                      "the drop at t = 0: a hemisphere of radius R, a resting ball of the "
+                      "same volume, or the spherical cap of that volume at the run's contact "
+                      "angle"),
     "contact_angles": ([40, 90, 140], "intlist", lambda v: len(v) > 0 and all(
         10 <= a <= 170 for a in v), "integers in [10, 170]", "deg",
         "contact angles θ of the wall, one run each"),
@@ -50,11 +54,20 @@ BASE = {
 }
 
 
-def initial_drop(config):
-    """Lattice centres and radii of the initial drop (module docstring), and Δx."""
+def initial_drop(config, angle_deg: float):
+    """Lattice centres and radii of the initial drop (module docstring) for the contact angle
+    θ of the run, and Δx."""
     radius = config.param("drop_radius")
     dx = radius / config.param("resolution")
     ratio = config.param("kernel_ratio")
+    if config.param("initial_shape") == "cap":
+        # the equilibrium shape of the nominal volume ⅔πR³: a ball of radius R_c whose
+        # centre lies R_c cos θ below the floor, cut by it
+        r_cap, _, _ = spherical_cap(2.0 / 3.0 * math.pi * radius ** 3, math.radians(angle_deg))
+        centre = (0.0, 0.0, -r_cap * math.cos(math.radians(angle_deg)))
+        pos, radii = fill_lattice(Ball(centre, r_cap), dx, ratio, origin=(0.0, 0.0, 0.5 * dx))
+        keep = pos[:, 2] > 0.0
+        return np.ascontiguousarray(pos[keep]), np.ascontiguousarray(radii[keep]), dx
     if config.param("initial_shape") == "ball":
         pos, radii = lattice_ball(radius * 0.5 ** (1.0 / 3.0), dx, ratio)
         pos = pos + [0.0, 0.0, float(np.max(radii - pos[:, 2])) - 0.3 * dx]
@@ -72,7 +85,7 @@ def floor(angle_deg: float) -> Domain:
 
 
 def _one(config, out_dir, angle, name):
-    pos, radii, dx = initial_drop(config)
+    pos, radii, dx = initial_drop(config, angle)
     domain = floor(angle)
     state = fluid_state(pos, radii, config.fluid.density, np.zeros_like(pos), domain)
     t_avg = config.param("average_from") * config.run.t_end

@@ -44,11 +44,15 @@ def dilation_stiffness(centres, radii) -> float:
     depend on the origin (Σ ∂A/∂x_i = Σ E_i = 0). S of a smooth sphere is 1; the union of
     balls is stiffer (S ≈ 1.18–1.20 for lattice drops relaxed at r/Δx = 1.2), so S says
     which Laplace error a surface-energy model with factor c must give on that arrangement.
+    ValueError when Σ x_i·E_i is not positive (no free surface to dilate, e.g. one ball).
     """
     x = np.asarray(centres, dtype=np.float64)
     g = compute_geometry(x, radii)
     x = x - x.mean(axis=0)
     radius = (3.0 * g.volume.sum() / (4.0 * np.pi)) ** (1.0 / 3.0)
     area_rate = np.einsum("ij,ij->", x, g.free_surface_gradient)
-    volume_rate = np.einsum("ij,ij->", x, g.exposed_vector)
+    volume_rate = float(np.einsum("ij,ij->", x, g.exposed_vector))
+    if not volume_rate > 0.0:
+        raise ValueError(f"centres: the union has no free surface to dilate (Σ x_i·E_i = "
+                         f"{volume_rate:.3g}); the dilation stiffness needs a drop")
     return float(0.5 * radius * area_rate / volume_rate)
