@@ -20,7 +20,8 @@ Run:  python benchmarks/dissipation_scan.py [--resolution 5] [--taylor-green 16]
           [--set KEY=VALUE ...]
 
 A scheme is flux/limiter/order[/mach_cutoff]. Each drop run takes about a minute at the
-default resolution on two cores, the Taylor–Green run about two at n = 16.
+default resolution on two cores (nine to eleven at R/Δx = 8, loaded); a Taylor–Green run
+takes less than a minute up to n = 32 (the validation's n = 16, 24 and 32 together: 59 s).
 """
 
 import argparse
