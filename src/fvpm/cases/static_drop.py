@@ -70,7 +70,8 @@ def _one(config, out_dir, n, correction, name):
         # the Laplace error the surface energy must give on the final arrangement, by the
         # virial of a uniformly pressurised drop: Δp/(2γ/R) = c S (dilation_stiffness)
         stiffness = dilation_stiffness(final.positions, final.radii)
-        factor = (float(correction_factor(np.array([0]), np.array([0]), final.radii, dx)[0])
+        first = np.zeros(1, dtype=np.int64)      # equal radii: one factor for every pair
+        factor = (float(correction_factor(first, first, final.radii, dx)[0])
                   if correction else 1.0)
         res = {"resolution": n, "particles": len(radii), "correction": correction,
                "pressure_jump_Pa": dp, "radius_m": rad, "young_laplace_Pa": laplace,
