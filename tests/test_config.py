@@ -42,3 +42,16 @@ def test_checkpoint_interval_is_validated():
     assert load_case_config("free-drop").run.checkpoint_interval == 0.0
     with pytest.raises(ConfigError, match=r"run\.checkpoint_interval = -1\.0: must be >= 0"):
         load_case_config("free-drop", ["run.checkpoint_interval=-1"])
+
+
+def test_surface_energy_is_named_and_a_boolean_says_the_names():
+    """numerics.surface_tension_correction names its values ("paper", "none"); the boolean
+    of older case files is refused with the names it takes now."""
+    assert load_case_config("static-drop").numerics.surface_tension_correction == "paper"
+    cfg = load_case_config("static-drop", ["numerics.surface_tension_correction='none'"])
+    assert cfg.numerics.surface_tension_correction == "none"
+    with pytest.raises(ConfigError, match=r"numerics\.surface_tension_correction = True: must "
+                                          r"be a string, one of 'paper', 'none'"):
+        load_case_config("static-drop", ["numerics.surface_tension_correction=true"])
+    with pytest.raises(ConfigError, match=r"= 'projected': must be one of 'paper', 'none'"):
+        load_case_config("static-drop", ["numerics.surface_tension_correction=projected"])

@@ -18,7 +18,7 @@ def test_static_drop_short(tmp_path):
     out = run_case("static-drop", tmp_path, ["case.resolutions=[3]", "run.t_end=6e-4",
                                               "case.average_from=0.5"])
     runs = out["results"]["runs"]
-    assert {r["correction"] for r in runs} == {True, False}
+    assert [r["correction"] for r in runs] == ["paper", "none"]
     for r in runs:
         assert r["mass_drift_relative"] < MASS_DRIFT_MAX
         assert r["momentum_drift_normalised"] < MOMENTUM_DRIFT_MAX

@@ -12,10 +12,10 @@ def test_checks_compare_with_the_targets():
     """A missed target shows as missed with its measured value (here a made-up static drop
     with a 2 % error at R/Δx = 8, where the target applies), a reported quantity has no
     verdict."""
-    results = {"runs": [
-        {"resolution": 4, "correction": True, "laplace_error": -0.009},
-        {"resolution": 8, "correction": True, "laplace_error": np.float64(-0.02)},
-        {"resolution": 8, "correction": False, "laplace_error": 0.18}]}
+    results = {"surface_energy": "paper", "runs": [
+        {"resolution": 4, "correction": "paper", "laplace_error": -0.009},
+        {"resolution": 8, "correction": "paper", "laplace_error": np.float64(-0.02)},
+        {"resolution": 8, "correction": "none", "laplace_error": 0.18}]}
     checks = checks_of("static-drop", results, {})
     assert [c.met for c in checks] == [None, False]
     assert checks[1].met is False          # a plain bool, also from numpy values (counted)

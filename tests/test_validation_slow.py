@@ -42,7 +42,7 @@ def static_drop_runs(tmp_path_factory):
 @pytest.mark.xfail(strict=True, reason="measured −2.04 % at R/Δx = 8, growing with resolution")
 def test_static_drop_laplace_target(static_drop_runs):
     """Issue target: Laplace error below 1 % at the finest resolution, decreasing."""
-    corr = sorted((r for r in static_drop_runs if r["correction"]),
+    corr = sorted((r for r in static_drop_runs if r["correction"] == "paper"),
                   key=lambda r: r["resolution"])
     errors = [abs(r["laplace_error"]) for r in corr]
     assert errors[-1] < 0.01 and errors == sorted(errors, reverse=True)
@@ -52,7 +52,7 @@ def test_static_drop_correction_factor(static_drop_runs):
     """With (1 − 1/η²) the Laplace error is a few per cent (measured −0.9 to −2.0 %); without it
     the excess area of the bumpy union surface shows (+18 to +21 %)."""
     for r in static_drop_runs:
-        if r["correction"]:
+        if r["correction"] == "paper":
             assert abs(r["laplace_error"]) < 0.03
         else:
             assert 0.1 < r["laplace_error"] < 0.3
@@ -84,8 +84,8 @@ def test_oscillating_drop_period_target(oscillating_drop_runs):
 def test_oscillating_drop_brackets_rayleigh(oscillating_drop_runs):
     """The runs with and without the correction bracket Rayleigh's period (measured +2.3 % and
     −6.8 %), each within 8 %."""
-    with_c = [r for r in oscillating_drop_runs if r["correction"]][0]
-    without = [r for r in oscillating_drop_runs if not r["correction"]][0]
+    with_c = [r for r in oscillating_drop_runs if r["correction"] == "paper"][0]
+    without = [r for r in oscillating_drop_runs if r["correction"] == "none"][0]
     assert 0.0 < with_c["period_error"] < 0.08
     assert -0.08 < without["period_error"] < 0.0
 

@@ -173,6 +173,35 @@ def test_hydrostatic_error():
         hydrostatic_error(z, p, zs, depth, rho, g, below=0.0)
 
 
+def test_tait_hydrostatic_pressure_solves_the_column_equation():
+    """The closed form of the Tait column against an RK4 integration of dp/dz = −ρ(p) g
+    from the surface (step 1e-4 m, error ~1e-13 relative), and its incompressible limit."""
+    rho0, g, zs, a, n = 1000.0, 9.81, 0.05, 7.0, 7.0
+    z = np.linspace(zs, 0.0, 501)
+    closed = hydrostatic_pressure(z, zs, rho0, g, eos=(a, n))
+
+    def rate(p):     # dp/d(depth) = ρ(p) g
+        return rho0 * (1.0 + n * p / (rho0 * a * a)) ** (1.0 / n) * g
+
+    p, h, numeric = 0.0, z[0] - z[1], [0.0]
+    for _ in range(len(z) - 1):
+        k1 = rate(p)
+        k2 = rate(p + 0.5 * h * k1)
+        k3 = rate(p + 0.5 * h * k2)
+        k4 = rate(p + h * k3)
+        p += h * (k1 + 2 * k2 + 2 * k3 + k4) / 6.0
+        numeric.append(p)
+    # measured 4e-15 of the floor pressure
+    assert np.abs(closed - numeric).max() < 1e-12 * closed[-1]
+    # denser at depth: above ρ0 g z_s at the floor by the fraction ε/2 − (n − 2) ε²/6 + O(ε³),
+    # ε = g z_s/a² (series of the closed form): measured 0.49238 % against 0.49216 %
+    excess = closed[-1] / (rho0 * g * zs) - 1.0
+    eps = g * zs / (a * a)
+    assert excess == pytest.approx(eps / 2 - (n - 2) * eps ** 2 / 6, rel=1e-3)
+    stiff = hydrostatic_pressure(z, zs, rho0, g, eos=(1e5, n))
+    assert np.abs(stiff - hydrostatic_pressure(z, zs, rho0, g)).max() < 1e-8 * closed[-1]
+
+
 def test_surge_front():
     """The front is the reach x + r of the exposed balls only (the interior ball at x = 3
     is further but not on the free surface, by the mask)."""

@@ -12,6 +12,7 @@ from fvpm.config import build_config
 from fvpm.domain import Domain, box_walls
 from fvpm.fluxes import tait_pressure, tait_sound_speed
 from fvpm.geometry import compute_geometry
+from fvpm.options import SURFACE_ENERGIES
 from fvpm.solver import Model, fluid_state, simulate
 from fvpm.surface_tension import wall_surface_force
 
@@ -119,7 +120,7 @@ def test_one_ball_wetting_force_closed_form():
     r, h, gamma, theta = 1.0, 0.3, 0.072, math.radians(40.0)
     g = compute_geometry(np.array([[0.2, 0.1, h]]), np.array([r]),
                          walls=(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]])))
-    f = wall_surface_force(g, gamma, [theta])
+    f = wall_surface_force(g, gamma, [theta], "none")
     # measured 0 (x, y) and 1e-16 relative (z)
     assert f[0, 2] == pytest.approx(gamma * (math.cos(theta) * (-2 * math.pi * h)
                                              - 2 * math.pi * r), rel=1e-12)
@@ -156,12 +157,13 @@ def test_column_in_a_box_conserves_mass_and_closes_the_momentum_balance(geometry
     assert np.abs(final.impulse).max() > 0.5 * m * 9.81 * final.t   # the floor holds it
 
 
-@pytest.mark.parametrize("correction", [False, True])
+@pytest.mark.parametrize("correction", SURFACE_ENERGIES)
 def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction):
     # equal radii: the pair forces (eq 29, factor c) and the particle–wall forces (contact
     # line, wetting) together are −∇ γ(c A_LA − Σ_w cos θ_w A_LS,w), with c = 1 − 1/η²,
-    # η = 2r/d_ref, also when walls cut the balls; checked by central differences of the
-    # exact areas on a cluster at a box edge (two walls, two contact angles)
+    # η = 2r/d_ref ("paper"; c = 1 for "none"), also when walls cut the balls; checked by
+    # central differences of the exact areas on a cluster at a box edge (two walls, two
+    # contact angles)
     rng = np.random.default_rng(4)
     pos = np.column_stack([rng.uniform(0.1, 1.4, 7), rng.uniform(-0.7, 0.7, 7),
                            rng.uniform(0.1, 1.2, 7)]) * 1e-3
@@ -176,7 +178,7 @@ def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction)
     model = Model(cfg, domain=dom, reference_spacing=d_ref)
     state = fluid_state(pos, radii, 1000.0, np.zeros_like(pos), dom)
     force = model.surface_tension_force(state, model.evaluate(state).geometry)
-    c = 1.0 - (d_ref / (2 * radii[0])) ** 2 if correction else 1.0
+    c = 1.0 - (d_ref / (2 * radii[0])) ** 2 if correction == "paper" else 1.0
 
     def energy(p):
         g = compute_geometry(p, radii, walls=(pts, nrm))

@@ -31,7 +31,7 @@ from types import MappingProxyType
 from typing import Callable, NamedTuple
 
 from fvpm.constants import CFL_MAX
-from fvpm.options import FLUXES, GEOMETRY_UPDATES, INTEGRATORS, LIMITERS
+from fvpm.options import FLUXES, GEOMETRY_UPDATES, INTEGRATORS, LIMITERS, SURFACE_ENERGIES
 
 __all__ = ["Config", "FluidConfig", "NumericsConfig", "RunConfig", "ConfigError", "Rule",
            "build_config", "parse_override", "config_to_toml", "to_toml"]
@@ -61,7 +61,7 @@ class NumericsConfig:
     cfl: acoustic Courant number; viscous_factor, capillary_factor: safety factors of the
     viscous and capillary time-step limits (docs/method.md §8); ale: strength of the particle-shifting
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
-    surface_tension_correction: apply eq 29's factor (1 − 1/η²), η = (r_i + r_j)/d_ref;
+    surface_tension_correction: the liquid–air surface energy (fvpm.options.SURFACE_ENERGIES);
     geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES)."""
 
     flux: str = "ausm+up"
@@ -73,7 +73,7 @@ class NumericsConfig:
     capillary_factor: float = 1.0
     ale: float = 0.0
     mach_cutoff: float = 0.1
-    surface_tension_correction: bool = True
+    surface_tension_correction: str = "paper"
     geometry_update: str = "mid-step"
 
 
@@ -182,9 +182,10 @@ _RULES = {
         "mach_cutoff": Rule(float, lambda v: 0.0 < v <= 1.0, "in (0, 1]", "-",
                             "cut-off Mach number M_inf of AUSM+-up"),
         "surface_tension_correction": Rule(
-            bool, lambda v: True, "true or false", "-",
-            "apply eq 29's factor (1 − 1/η²), η = (r_i + r_j)/d_ref, d_ref = the initial "
-            "particle spacing"),
+            str, *_one_of(SURFACE_ENERGIES), "-",
+            "the liquid–air surface energy: 'paper' γ c A with eq 29's factor c = 1 − 1/η², "
+            "η = (r_i + r_j)/d_ref, d_ref = the initial particle spacing; 'none' γ A, the "
+            "exact area of the union of balls (docs/method.md §6)"),
         "geometry_update": Rule(
             str, *_one_of(GEOMETRY_UPDATES), "-",
             "when the exact geometry is recomputed: once per step at the predicted mid-step "
@@ -206,7 +207,7 @@ _RULES = {
 }
 
 
-def _coerce(source, key, value, kind):
+def _coerce(source, key, value, kind, allowed=""):
     where = f"{source}: {key} = {value!r}"
     if kind == "vec3":
         if (not isinstance(value, (list, tuple)) or len(value) != 3
@@ -234,7 +235,7 @@ def _coerce(source, key, value, kind):
         return int(value)
     if kind is str:
         if not isinstance(value, str):
-            raise ConfigError(f"{where}: must be a string")
+            raise ConfigError(f"{where}: must be a string" + (f", {allowed}" if allowed else ""))
         return value
     if kind is bool:
         if not isinstance(value, bool):
@@ -328,7 +329,7 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
         out = {}
         for key, rule in rules.items():
             src = sources.get(f"{table}.{key}", "defaults")
-            value = _coerce(src, f"{table}.{key}", tree[table][key], rule.kind)
+            value = _coerce(src, f"{table}.{key}", tree[table][key], rule.kind, rule.allowed)
             if not rule.check(value):
                 raise ConfigError(f"{src}: {table}.{key} = {value!r}: must be {rule.allowed}")
             out[key] = value

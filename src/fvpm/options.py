@@ -5,7 +5,8 @@ compiled kernels receive the integer codes, so a name is never repeated as a str
 elsewhere.
 """
 
-__all__ = ["FLUXES", "LIMITERS", "INTEGRATORS", "GEOMETRY_UPDATES"]
+__all__ = ["FLUXES", "LIMITERS", "INTEGRATORS", "GEOMETRY_UPDATES", "SURFACE_ENERGIES",
+           "PAPER"]
 
 #: Interface flux (numerics.flux) → kernel code: AUSM+-up (Liou 2006) or Rusanov.
 FLUXES = {"ausm+up": 0, "rusanov": 1}
@@ -20,4 +21,10 @@ INTEGRATORS = ("ssp-rk3", "ssp-rk2")
 #: once per step at the predicted mid-step positions, reused by every stage (default), or
 #: at every Runge–Kutta stage (the exact-in-time reference, three times the cost).
 GEOMETRY_UPDATES = ("mid-step", "every-stage")
+
+#: The liquid–air surface energy (numerics.surface_tension_correction), docs/method.md §6:
+#: "paper": γ c A with eq 29's factor c = 1 − 1/η² (η = (r_i + r_j)/d_ref, d_ref the initial
+#: spacing); "none": γ A, the exact area of the union of balls.
+SURFACE_ENERGIES = ("paper", "none")
+PAPER = SURFACE_ENERGIES[0]
 

@@ -34,6 +34,7 @@ from fvpm.constants import WALL_PARALLEL_TOL
 from fvpm.domain import BOX_FACES, Domain, box_walls
 from fvpm.fluxes import density as tait_density
 from fvpm.particles import COVERING_RATIO, Ball, Box, Cylinder, fill_lattice, fill_random
+from fvpm.options import PAPER, SURFACE_ENERGIES
 from fvpm.solver import fluid_state
 
 __all__ = ["Scene", "Body", "Wall", "Key", "REQUIRED", "SCENE_KEYS", "SCENE_TABLES",
@@ -440,11 +441,13 @@ def _check_physics(config, scene, merged):
         src = merged["initial"][1].get("pressure", scene.source)
         raise ConfigError(f"{src}: initial.pressure = 'hydrostatic': needs a non-zero "
                           "fluid.gravity")
-    if (config.fluid.surface_tension > 0.0 and config.numerics.surface_tension_correction
+    if (config.fluid.surface_tension > 0.0
+            and config.numerics.surface_tension_correction == PAPER
             and len({b.spacing for b in scene.bodies if b.operation == "union"}) > 1):
         raise ConfigError(f"{scene.source}: body[*].spacing: the surface-tension correction "
-                          "(numerics.surface_tension_correction) needs one spacing for all "
-                          "bodies (its d_ref); set it to false or use one spacing")
+                          f"numerics.surface_tension_correction = {PAPER!r} needs one spacing "
+                          "for all bodies (its d_ref); use one spacing or another surface "
+                          f"energy ({', '.join(repr(e) for e in SURFACE_ENERGIES[1:])})")
 
 
 # --------------------------------------------------------------------------- particles

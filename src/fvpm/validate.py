@@ -71,7 +71,8 @@ def _taylor_green(res, ref):
 
 
 def _static_drop(res, ref):
-    runs = [r for r in res["runs"] if r["correction"]] or res["runs"]
+    # the runs of the configured surface energy (the case runs the others beside it)
+    runs = [r for r in res["runs"] if r["correction"] == res.get("surface_energy")]
     rows = [(f"Laplace error, R/Δx = {r['resolution']}", r["laplace_error"], 0.0, "reported",
              None) for r in runs[:-1]]
     last = runs[-1]
@@ -104,6 +105,8 @@ def _cube_drop(res, ref):
 def _hydrostatic(res, ref):
     return [("pressure error max / (ρ0 g z_s), below the top layer", res["pressure_error_max"],
              0.0, "< 1 %", res["pressure_error_max"] < 0.01),
+            ("the same against the Tait liquid's column (the scheme's part)",
+             res["pressure_error_max_compressible"], 0.0, "reported", None),
             ("residual speed / √(g z_s)", res["froude_residual"], 0.0, "reported", None),
             ("momentum drift with the wall impulse (normalised)",
              res["momentum_drift_normalised"], 0.0, "< 1e-10",

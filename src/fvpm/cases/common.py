@@ -149,8 +149,13 @@ def rewrite_summary(out_dir, results, references):
     atomic_write(path, json.dumps(data, indent=2, allow_nan=False))
 
 
-def with_correction(config, correction: bool):
-    """The configuration with eq 29's surface-tension correction factor switched on or off."""
+#: plot labels of the surface energies (fvpm.options.SURFACE_ENERGIES)
+ENERGY_LABELS = {"paper": "with (1 − 1/η²)", "none": "without correction"}
+
+
+def with_correction(config, correction: str):
+    """The configuration with the surface energy ``correction``
+    (numerics.surface_tension_correction, one of fvpm.options.SURFACE_ENERGIES)."""
     from dataclasses import replace
     return replace(config, numerics=replace(config.numerics,
                                             surface_tension_correction=correction))

@@ -15,6 +15,14 @@ max |⟨p_i⟩ − ρ0 g (z_s − z_i)| / (ρ0 g z_s) over the particles below t
 key pressure_error_max; target < 1 %), with the mean and maximum residual speed;
 pressure.png plots the averaged pressures against height with the reference line.
 
+The weakly compressible liquid is denser at depth, so its exact column (Tait, see
+:func:`fvpm.cases.wall_analysis.hydrostatic_pressure`) lies above ρ0 g (z_s − z) by about
+g z_s/(2 a²) of ρ0 g z_s at the floor: 0.49 % at the default a = 7 m/s. The summary key
+pressure_error_max_compressible is the error against that column, i.e. the scheme's own.
+Measured at n_z = 8 (`fvpm run hydrostatic`): 1.49 % against ρ0 g (z_s − z) and 1.02 %
+against the Tait column (1.04 % and 0.98 % with `--set fluid.sound_speed=20`, at three times
+the cost); the largest errors are at the particles in the floor's corners and edges.
+
 Flux: Rusanov by default. Measured on this case at n_z = 8 (t = 0.1 s): AUSM+-up keeps
 spurious currents of 1e-2 m/s (1.5 % of √(gH)), Rusanov 1e-3 m/s, with the same pressures.
 """
@@ -83,9 +91,14 @@ def run(config, out_dir: Path) -> dict:
         p_mean = (acc.p / acc.n if acc.n else ev.pressure[np.argsort(final.particle_ids)])
         top = z.max() - 0.5 * dx
         err = hydrostatic_error(z, p_mean, surface, surface, f.density, g, below=top)
+        # the same against the column of the Tait liquid the scheme solves: what remains is
+        # the discretisation's error, the difference is the liquid's compressibility
+        err_tait = hydrostatic_error(z, p_mean, surface, surface, f.density, g, below=top,
+                                     eos=(f.sound_speed, f.tait_exponent))
         speed = np.linalg.norm(fin.velocity, axis=1)
         res = {"particles": len(z), "layers": config.param("layers"), "spacing_m": dx,
                "surface_height_m": surface, "pressure_error_max": err,
+               "pressure_error_max_compressible": err_tait,
                "residual_speed_max_m_s": float(speed.max()),
                "residual_speed_mean_m_s": float(speed.mean()),
                "residual_speed_max_averaged_m_s": float(np.mean(acc.speed))

@@ -9,8 +9,13 @@ least-squares fit of D = c + A e^(−t/τ) cos(ωt + φ) (the offset c is the me
 the drop oscillates about); zero-crossing and peak-ratio estimates are reported beside them
 (zero crossings are biased by c, most when the run holds few of them). R is the radius of
 the sphere of the drop's mass at ρ0, which is the initial union volume (see the comment in
-``analyse`` on why not the current one). Run with and without the correction factor of
-eq 29.
+``analyse`` on why not the current one). Run with each surface energy of
+numerics.surface_tension_correction, the configured one first.
+
+Limiter: none (the flow is smooth). The scheme's own damping is what hides the viscous decay
+(the inviscid drop at R/Δx = 5 loses 20.2 % of its amplitude per period with the van Albada
+limiter and 11.2 % without, benchmarks/dissipation_scan.py), and half of it is the limiter
+clipping the smooth extrema of the oscillation.
 """
 
 from pathlib import Path
@@ -18,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from fvpm.cases.common import (
+    ENERGY_LABELS,
     StepRecorder,
     conservation_results,
     rewrite_summary,
@@ -30,6 +36,7 @@ from fvpm.cases.drop_analysis import (
     measured_decay_time,
     measured_period,
 )
+from fvpm.options import SURFACE_ENERGIES
 from fvpm.particles import lattice_ball
 from fvpm.solver import fluid_state
 
@@ -46,6 +53,7 @@ PARAMS = {
 }
 BASE = {
     "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 2.5},
+    "numerics": {"limiter": "none"},
     "run": {"t_end": 0.018, "output_interval": 2.5e-4, "snapshot_interval": 4.5e-3},
 }
 
@@ -57,9 +65,9 @@ def deformation(state) -> float:
     return float(np.dot(w, rel[:, 2] ** 2 - 0.5 * (rel[:, 0] ** 2 + rel[:, 1] ** 2)))
 
 
-def run_one(config, out_dir, correction: bool, name: str) -> dict:
-    """One run of the case with eq 29's correction on or off (:func:`run` makes two, one of
-    each): run_with_output's dict, with the deformation signal (t, D) and the damped-sine
+def run_one(config, out_dir, correction: str, name: str) -> dict:
+    """One run of the case with the surface energy ``correction`` (:func:`run` makes one per
+    energy): run_with_output's dict, with the deformation signal (t, D) and the damped-sine
     fit (ω, τ, offset, amplitude, phase) added. Also read by benchmarks/dissipation_scan.py."""
     cfg = with_correction(config, correction)
     radius = config.param("drop_radius")
@@ -114,12 +122,13 @@ def run_one(config, out_dir, correction: bool, name: str) -> dict:
 def run(config, out_dir: Path) -> dict:
     out_dir = Path(out_dir)
     default = config.numerics.surface_tension_correction
-    main = run_one(config, out_dir, default, NAME)
-    other = run_one(config, out_dir / ("nocorr" if default else "corr"), not default,
-                 f"{NAME} ({'without' if default else 'with'} correction)")
-    results = {"runs": [main["results"], other["results"]]}
-    refs = main["references"]
-    _plot(out_dir / "deformation.png", [main, other], refs["period_s"])
+    outs = [run_one(config, out_dir, default, NAME)]
+    for energy in SURFACE_ENERGIES:
+        if energy != default:
+            outs.append(run_one(config, out_dir / energy, energy, f"{NAME} ({energy})"))
+    results = {"runs": [o["results"] for o in outs]}
+    refs = outs[0]["references"]
+    _plot(out_dir / "deformation.png", outs, refs["period_s"])
     rewrite_summary(out_dir, results, refs)
     return {"case": NAME, "results": results, "references": refs}
 
@@ -131,9 +140,7 @@ def _plot(path, outs, period):
     fig, ax = plt.subplots(figsize=(6.5, 4))
     for out in outs:
         t, d = out["signal"].T
-        corr = out["results"]["correction"]
-        line, = ax.plot(t * 1e3, d * 1e6,
-                        label="with (1 − 1/η²)" if corr else "without correction")
+        line, = ax.plot(t * 1e3, d * 1e6, label=ENERGY_LABELS[out["results"]["correction"]])
         ax.plot(t * 1e3, damped_oscillation(t, *out["fit"]) * 1e6, ls="--", lw=0.8,
                 color=line.get_color(), label="damped-sine fit")
     for k in range(1, int(outs[0]["signal"][-1, 0] / (0.5 * period)) + 1):

@@ -8,13 +8,15 @@ water's (default μ = 0.05 Pa s: the n = 2 mode decays in R²/(5ν) = 4 ms for R
 the ringing without changing the equilibrium, which does not depend on μ. The numerical sound
 speed a = 2.5 m/s keeps Δp/(ρ0 a²) ≈ 2 %. Δp, R and Ca are averaged over
 the last third of the run. R is the radius of the sphere of the same volume as the union of
-the balls (Σ V_i). Each resolution is run with and without the correction factor of eq 29.
+the balls (Σ V_i). Each resolution is run with each surface energy of
+numerics.surface_tension_correction ("paper": eq 29's factor; "none"), the configured one
+first.
 
 Each run also reports the dilation stiffness S of its final arrangement
 (:func:`fvpm.surface_tension.dilation_stiffness`: the union's dA/dV under a dilation of the
 centres over a sphere's 2/R) and the Laplace error c S − 1 that the virial of a uniformly
-pressurised drop predicts for the factor c used: the difference from the measured error is
-what the pressure field's non-uniformity and the averaging add.
+pressurised drop predicts for the factor c used (1 for "none"): the difference from the
+measured error is what the pressure field's non-uniformity and the averaging add.
 """
 
 from pathlib import Path
@@ -22,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from fvpm.cases.common import (
+    ENERGY_LABELS,
     StepRecorder,
     conservation_results,
     drop_measurements,
@@ -29,6 +32,7 @@ from fvpm.cases.common import (
     run_with_output,
     with_correction,
 )
+from fvpm.options import PAPER, SURFACE_ENERGIES
 from fvpm.particles import lattice_ball
 from fvpm.solver import fluid_state
 from fvpm.surface_tension import correction_factor, dilation_stiffness
@@ -72,7 +76,7 @@ def _one(config, out_dir, n, correction, name):
         stiffness = dilation_stiffness(final.positions, final.radii)
         first = np.zeros(1, dtype=np.int64)      # equal radii: one factor for every pair
         factor = (float(correction_factor(first, first, final.radii, dx)[0])
-                  if correction else 1.0)
+                  if correction == PAPER else 1.0)
         res = {"resolution": n, "particles": len(radii), "correction": correction,
                "pressure_jump_Pa": dp, "radius_m": rad, "young_laplace_Pa": laplace,
                "laplace_error": dp / laplace - 1.0,
@@ -91,17 +95,18 @@ def run(config, out_dir: Path) -> dict:
     out_dir = Path(out_dir)
     resolutions = sorted(config.param("resolutions"))
     default = config.numerics.surface_tension_correction
+    energies = [default] + [e for e in SURFACE_ENERGIES if e != default]
     table = []
     for n in resolutions:
-        for corr in (default, not default):
+        for corr in energies:
             top = n == resolutions[-1] and corr == default
-            folder = out_dir if top else out_dir / f"n{n}_{'corr' if corr else 'nocorr'}"
-            table.append(_one(config, folder, n, corr, f"{NAME} R/dx={n}"))
-    results = {"runs": table}
-    for corr in (True, False):
+            folder = out_dir if top else out_dir / f"n{n}_{corr}"
+            table.append(_one(config, folder, n, corr, f"{NAME} R/dx={n} ({corr})"))
+    results = {"runs": table, "surface_energy": default}
+    for corr in energies:
         rows = [r for r in table if r["correction"] == corr]
         errs = [abs(r["laplace_error"]) for r in rows]
-        results[f"observed_orders_{'corr' if corr else 'nocorr'}"] = [
+        results[f"observed_orders_{corr}"] = [
             float(np.log(a / b) / np.log(rb["resolution"] / ra["resolution"]))
             for a, b, ra, rb in zip(errs[:-1], errs[1:], rows[:-1], rows[1:])]
     _plot(out_dir / "laplace_error.png", table)
@@ -115,11 +120,11 @@ def _plot(path, table):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(5.5, 4))
-    for corr, style in ((True, "o-"), (False, "s--")):
+    for corr, style in zip(SURFACE_ENERGIES, ("o-", "s--")):
         rows = [r for r in table if r["correction"] == corr]
         ax.loglog([r["resolution"] for r in rows],
                   [max(abs(r["laplace_error"]), 1e-6) for r in rows], style,
-                  label="with (1 − 1/η²)" if corr else "without correction")
+                  label=ENERGY_LABELS[corr])
     ax.set_xlabel("R / Δx")
     ax.set_ylabel("|Δp / (2γ/R) − 1|")
     ax.set_title("Static drop: Laplace pressure error")

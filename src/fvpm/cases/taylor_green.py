@@ -14,6 +14,13 @@ of the vortex array opens holes between the balls at t ≈ 0.09 L/U for r/Δx = 
 n = 16, 24, 32): free surface appears inside the periodic box, the total volume drops and the
 pressure jumps, and the energy then decays several times too fast. The default t_end = 0.08
 L/U stays before that; each resolution reports the time of its first hole (null if none).
+
+Limiter: none (numerics.limiter = "none", the unlimited reconstruction). The flow is smooth,
+and a limiter only clips its extrema: measured at n = 16, 24, 32 (`fvpm run taylor-green`
+with and without `--set numerics.limiter=van-albada`), the decay-rate error is 22.9, 6.5,
+2.5 % without a limiter against 46.1, 14.4, 6.0 % with van Albada (orders 3.1–3.3 and
+2.9–3.0), and the inviscid kinetic energy lost to t = 0.08 at n = 32 is 0.41 % against 0.85 %
+(benchmarks/dissipation_scan.py).
 """
 
 from pathlib import Path
@@ -45,6 +52,7 @@ PARAMS = {
 }
 BASE = {
     "fluid": {"density": 1000.0, "sound_speed": 20.0, "viscosity": 10.0},
+    "numerics": {"limiter": "none"},
     "run": {"t_end": 0.08, "output_interval": 0.005, "snapshot_interval": 0.04},
 }
 

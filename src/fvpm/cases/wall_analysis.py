@@ -165,16 +165,31 @@ def _pick(positions, radii, mask):
 
 # --- hydrostatic column --------------------------------------------------------------------
 
-def hydrostatic_pressure(z, surface_z: float, density: float, gravity: float):
-    """Gauge pressure p(z) = ρ0 g (z_s − z) [Pa] of liquid at rest (density ρ0 [kg/m³],
-    gravity g [m/s²] along −z) whose free surface is z = z_s [m]."""
-    return density * gravity * (surface_z - np.asarray(z, dtype=np.float64))
+def hydrostatic_pressure(z, surface_z: float, density: float, gravity: float, eos=None):
+    """Gauge pressure p(z) [Pa] of liquid at rest (density ρ0 [kg/m³] at p = 0, gravity g
+    [m/s²] along −z) whose free surface is z = z_s [m].
+
+    eos None: incompressible, p = ρ0 g (z_s − z). eos = (a, n): the weakly compressible liquid
+    of the Tait equation p = B((ρ/ρ0)^n − 1), B = ρ0 a²/n (paper eq 2), the solution of
+    dp/dz = −ρ(p) g: with q = 1 + p/B, q^(−1/n) dq = −(ρ0 g/B) dz, so
+        p = B [(1 + (n − 1) g (z_s − z)/a²)^(n/(n−1)) − 1],
+    which exceeds ρ0 g (z_s − z) by the fraction ≈ ρ0 g (z_s − z)/(2 ρ0 a²) (the liquid below
+    is denser).
+    """
+    depth = surface_z - np.asarray(z, dtype=np.float64)
+    if eos is None:
+        return density * gravity * depth
+    a, n = eos
+    b = density * a * a / n
+    return b * np.expm1(n / (n - 1.0) * np.log1p((n - 1.0) * gravity * depth / (a * a)))
 
 
 def hydrostatic_error(z, pressure, surface_z: float, depth: float, density: float,
-                      gravity: float, below=None) -> float:
-    """max |p_i − ρ0 g (z_s − z_i)| / (ρ0 g H) over the particles with z_i < below (all if
-    None): the pressure error of a column of depth H [m] relative to its bottom pressure.
+                      gravity: float, below=None, eos=None) -> float:
+    """max |p_i − p(z_i)| / (ρ0 g H) over the particles with z_i < below (all if None), p the
+    hydrostatic pressure of :func:`hydrostatic_pressure` (incompressible, or of the Tait
+    liquid ``eos`` = (a, n)): the pressure error of a column of depth H [m] relative to its
+    bottom pressure.
 
     ``below`` lets the caller leave out the particles near the free surface, where a particle
     pressure is the mean over a ball that sticks out of the liquid.
@@ -184,7 +199,7 @@ def hydrostatic_error(z, pressure, surface_z: float, depth: float, density: floa
     sel = np.ones(len(z), dtype=bool) if below is None else z < below
     if not sel.any():
         raise ValueError(f"no particle below z = {below!r}")
-    ref = hydrostatic_pressure(z[sel], surface_z, density, gravity)
+    ref = hydrostatic_pressure(z[sel], surface_z, density, gravity, eos)
     return float(np.abs(p[sel] - ref).max() / (density * gravity * depth))
 
 

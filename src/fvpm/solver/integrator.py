@@ -44,6 +44,7 @@ from fvpm.constants import RESORT_DISORDER
 from fvpm.domain import Domain
 from fvpm.geometry import Geometry, geometry_in_order
 from fvpm.neighbours import cell_ids
+from fvpm.options import PAPER
 from fvpm.solver.rhs import RhsParams, right_hand_side, volume_rate
 from fvpm.solver.state import Rates, State
 from fvpm.surface_tension import surface_tension_flux, wall_surface_force
@@ -81,13 +82,13 @@ class Model:
     prescribed_velocity: optional function (positions, t) → (N, 3) particle velocity
     replacing the fluid velocity (kinematic tests). reference_spacing: d_ref [m] of eq 29's
     correction factor (the initial particle spacing); required when
-    fluid.surface_tension > 0 and numerics.surface_tension_correction is on.
+    fluid.surface_tension > 0 and numerics.surface_tension_correction is "paper".
     """
 
     def __init__(self, config: Config, domain: Domain | None = None, prescribed_velocity=None,
                  reference_spacing: float | None = None):
         gamma = config.fluid.surface_tension
-        if (gamma > 0.0 and config.numerics.surface_tension_correction
+        if (gamma > 0.0 and config.numerics.surface_tension_correction == PAPER
                 and not (reference_spacing and reference_spacing > 0.0)):
             raise ValueError("reference_spacing: the surface-tension correction of eq 29 needs "
                              "d_ref > 0 (the initial particle spacing)")
@@ -95,7 +96,7 @@ class Model:
         self.domain = Domain.open() if domain is None else domain
         self.params = RhsParams.from_config(config, self.domain, prescribed_velocity)
         self.reference_spacing = reference_spacing
-        self._d_ref = reference_spacing if config.numerics.surface_tension_correction else None
+        self._energy = config.numerics.surface_tension_correction
         self._every_stage = config.numerics.geometry_update == "every-stage"
         #: seconds spent, accumulated: sort, neighbours, geometry, assembly (the geometry),
         #: fluxes (gradients, pair fluxes, gather), surface_tension (eq 29 pair force, when
@@ -148,11 +149,12 @@ class Model:
         clock = time.perf_counter()
         flux = None
         if len(g.pair_data.first):
-            flux = surface_tension_flux(g.pair_data, state.radii, gamma, self._d_ref)
+            flux = surface_tension_flux(g.pair_data, state.radii, gamma, self._energy,
+                                        self.reference_spacing)
         wall = None
         if self.domain.n_walls:
-            wall = wall_surface_force(g, gamma, self.domain.contact_angles, state.radii,
-                                      self._d_ref)
+            wall = wall_surface_force(g, gamma, self.domain.contact_angles, self._energy,
+                                      state.radii, self.reference_spacing)
         self.timings["surface_tension"] = (self.timings.get("surface_tension", 0.0)
                                            + time.perf_counter() - clock)
         return flux, wall
