@@ -75,15 +75,16 @@ def oscillating_drop_runs(tmp_path_factory):
     return run_case("oscillating-drop", tmp_path_factory.mktemp("osc"))["results"]["runs"]
 
 
-@pytest.mark.xfail(strict=True, reason="period +2.3 % at R/Δx = 5 (+1.9 % at R/Δx = 8)")
 def test_oscillating_drop_period_target(oscillating_drop_runs):
-    """Issue target: period within 2 % of Rayleigh's."""
+    """Issue target: period within 2 % of Rayleigh's. Met since the case runs at a = 5 m/s
+    without a limiter: measured +1.86 % (+2.56 % at a = 2.5 m/s, +2.3 % also with van
+    Albada), from a deterministic run."""
     assert abs(oscillating_drop_runs[0]["period_error"]) < 0.02
 
 
 def test_oscillating_drop_brackets_rayleigh(oscillating_drop_runs):
-    """The runs with and without the correction bracket Rayleigh's period (measured +2.3 % and
-    −6.8 %), each within 8 %."""
+    """The runs with and without the correction bracket Rayleigh's period (measured +1.86 % and
+    −7.37 %; +2.56 % and −6.78 % at a = 2.5 m/s), each within 8 %."""
     with_c = [r for r in oscillating_drop_runs if r["correction"] == "paper"][0]
     without = [r for r in oscillating_drop_runs if r["correction"] == "none"][0]
     assert 0.0 < with_c["period_error"] < 0.08
@@ -129,9 +130,13 @@ def test_hydrostatic_pressure_target(hydrostatic_run):
 
 
 def test_hydrostatic_pressure_and_rest(hydrostatic_run):
-    # measured 1.49 % and a residual speed 0.14 % of √(g z_s) (Rusanov); the target is met at
-    # 16 layers (0.98 %, `fvpm run hydrostatic --set case.layers=16`, 11 min)
+    # measured 1.49 % (1.02 % against the Tait column) and a residual speed 0.14 % of √(g z_s)
+    # (Rusanov); the target is met at 16 layers (0.98 %, `fvpm run hydrostatic --set
+    # case.layers=16`, 11 min)
     assert hydrostatic_run["pressure_error_max"] < 0.02
+    # the liquid's compressibility is part of the first: the Tait column takes it out
+    assert (hydrostatic_run["pressure_error_max_compressible"]
+            < hydrostatic_run["pressure_error_max"] - 0.003)
     assert hydrostatic_run["froude_residual"] < 0.005
     assert hydrostatic_run["mass_drift_relative"] < 1e-12
     assert hydrostatic_run["momentum_drift_normalised"] < 1e-10

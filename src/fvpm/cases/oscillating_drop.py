@@ -12,6 +12,12 @@ the sphere of the drop's mass at ρ0, which is the initial union volume (see the
 ``analyse`` on why not the current one). Run with each surface energy of
 numerics.surface_tension_correction, the configured one first.
 
+Sound speed: a = 5 m/s, so that the Laplace pressure compresses the drop by Δp/(ρ0 a²) = 0.6 %
+(the usual weakly compressible bound is 1 %; a = 2.5 m/s gave 2.3 %). Measured at R/Δx = 5
+without a limiter (`fvpm run oscillating-drop`, and the same with `--set
+fluid.sound_speed=2.5`): period +1.86 % of Rayleigh's at a = 5 m/s against +2.56 % at 2.5,
+decay time 86.6 against 68.0 ms, at twice the steps.
+
 Limiter: none (the flow is smooth). The scheme's own damping is what hides the viscous decay
 (the inviscid drop at R/Δx = 5 loses 20.2 % of its amplitude per period with the van Albada
 limiter and 11.2 % without, benchmarks/dissipation_scan.py), and half of it is the limiter
@@ -52,7 +58,7 @@ PARAMS = {
                  "amplitude U0 of the initial n = 2 velocity field"),
 }
 BASE = {
-    "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 2.5},
+    "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 5.0},
     "numerics": {"limiter": "none"},
     "run": {"t_end": 0.018, "output_interval": 2.5e-4, "snapshot_interval": 4.5e-3},
 }
@@ -89,7 +95,7 @@ def run_one(config, out_dir, correction: str, name: str) -> dict:
         nonlocal fit
         t, d = signal().T
         # Rayleigh's ω² = 8γ/(ρR³) needs only ρR³ = 3M/(4π), which mass conservation keeps
-        # exact; the union volume itself shrinks by Δp/(ρ0 a²) ≈ 2 % as the Laplace pressure
+        # exact; the union volume itself shrinks by Δp/(ρ0 a²) ≈ 0.6 % as the Laplace pressure
         # compresses the weakly compressible drop, so R is taken from the mass at ρ0.
         r_eq = float((3.0 * state.mass.sum() / (4.0 * np.pi * f.density)) ** (1.0 / 3.0))
         r_union = float((3.0 * ev.geometry.volume.sum() / (4.0 * np.pi)) ** (1.0 / 3.0))

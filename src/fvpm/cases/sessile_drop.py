@@ -6,7 +6,8 @@ on the floor (its lowest balls cut 0.3 Δx deep), so that a contact angle above 
 approached from above instead of from below (contact-angle hysteresis), or with
 `initial_shape = "cap"` the spherical cap of that volume at the run's own contact angle (the
 drop then only corrects its discretisation, and cannot gather the momentum with which a
-retracting hemisphere leaves a 140° wall at R/Δx = 10) — relaxes under
+retracting hemisphere leaves a 140° wall at R/Δx = 10; at 40° and R/Δx = 10 the thin lens
+fails at 17 ms, its contact-line particles pressed onto the wall) — relaxes under
 surface tension and wetting (energy γ(A_LA − cos θ A_LS),
 docs/method.md §7) to the spherical cap of its volume at the contact angle θ. The viscosity
 (default 0.05 Pa s) damps the relaxation; gravity is off (Bond number 0). Measured over the
