@@ -33,8 +33,8 @@ from fvpm.config import Config, ConfigError, Rule, _coerce, build_config, parse_
 from fvpm.constants import WALL_PARALLEL_TOL
 from fvpm.domain import BOX_FACES, Domain, box_walls
 from fvpm.fluxes import density as tait_density
-from fvpm.particles import COVERING_RATIO, Ball, Box, Cylinder, fill_lattice, fill_random
 from fvpm.options import PAPER, SURFACE_ENERGIES
+from fvpm.particles import COVERING_RATIO, Ball, Box, Cylinder, fill_lattice, fill_random
 from fvpm.solver import fluid_state
 
 __all__ = ["Scene", "Body", "Wall", "Key", "REQUIRED", "SCENE_KEYS", "SCENE_TABLES",

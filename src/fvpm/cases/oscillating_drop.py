@@ -18,10 +18,11 @@ without a limiter (`fvpm run oscillating-drop`, and the same with `--set
 fluid.sound_speed=2.5`): period +1.86 % of Rayleigh's at a = 5 m/s against +2.56 % at 2.5,
 decay time 86.6 against 68.0 ms, at twice the steps.
 
-Limiter: none (the flow is smooth). The scheme's own damping is what hides the viscous decay
-(the inviscid drop at R/Δx = 5 loses 20.2 % of its amplitude per period with the van Albada
-limiter and 11.2 % without, benchmarks/dissipation_scan.py), and half of it is the limiter
-clipping the smooth extrema of the oscillation.
+Limiter: none (the flow is smooth). The scheme's own damping is what hides the viscous decay:
+the inviscid drop at R/Δx = 5 loses 17.0 % of its amplitude per period with the van Albada
+limiter and 7.8 % without (20.2 % and 11.2 % at a = 2.5 m/s; benchmarks/dissipation_scan.py),
+so half of it is the limiter clipping the smooth extrema of the oscillation. With the
+viscosity that makes R²/(5ν) three periods, the fitted decay time is 6.4 % below R²/(5ν).
 """
 
 from pathlib import Path
