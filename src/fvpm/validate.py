@@ -71,8 +71,10 @@ def _taylor_green(res, ref):
 
 
 def _static_drop(res, ref):
-    # the runs of the configured surface energy (the case runs the others beside it)
-    runs = [r for r in res["runs"] if r["correction"] == res.get("surface_energy")]
+    # the runs of the configured surface energy (the case runs the others beside it); all
+    # runs for a summary that does not name it
+    runs = ([r for r in res["runs"] if r["correction"] == res.get("surface_energy")]
+            or res["runs"])
     rows = [(f"Laplace error, R/Δx = {r['resolution']}", r["laplace_error"], 0.0, "reported",
              None) for r in runs[:-1]]
     last = runs[-1]
