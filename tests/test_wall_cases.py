@@ -72,7 +72,8 @@ def test_sessile_cap_start_is_the_cap_of_each_angle():
     measured = []
     for deg in (40, 90, 140):
         pos, radii, dx = initial_drop(config, deg)
-        r_cap, height, _ = spherical_cap(2.0 / 3.0 * math.pi * 1e-9, math.radians(deg))
+        volume = 2.0 / 3.0 * math.pi * config.param("drop_radius") ** 3
+        r_cap, height, _ = spherical_cap(volume, math.radians(deg))
         centre = np.array([0.0, 0.0, height - r_cap])
         assert np.all(pos[:, 2] > 0.0)
         assert np.all(np.linalg.norm(pos - centre, axis=1) <= r_cap * (1.0 + 1e-12))

@@ -342,12 +342,12 @@ def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
             iso = mu * (2.0 / 3.0) * div
             dx_, dy_, dz_ = delta[p, 0], delta[p, 1], delta[p, 2]
             # traction s·Δ_ij, s = μ(g + gᵀ) − ⅔ μ (∇·C) I, acts on i, its opposite on j
-            fmom[p, 0] -= ((0.0 + (mu * (g00 + g00) - iso) * dx_) + mu * (g01 + g10) * dy_) \
-                + mu * (g02 + g20) * dz_
-            fmom[p, 1] -= ((0.0 + mu * (g10 + g01) * dx_) + (mu * (g11 + g11) - iso) * dy_) \
-                + mu * (g12 + g21) * dz_
-            fmom[p, 2] -= ((0.0 + mu * (g20 + g02) * dx_) + mu * (g21 + g12) * dy_) \
-                + (mu * (g22 + g22) - iso) * dz_
+            fmom[p, 0] -= ((mu * (g00 + g00) - iso) * dx_ + mu * (g01 + g10) * dy_
+                           + mu * (g02 + g20) * dz_)
+            fmom[p, 1] -= (mu * (g10 + g01) * dx_ + (mu * (g11 + g11) - iso) * dy_
+                           + mu * (g12 + g21) * dz_)
+            fmom[p, 2] -= (mu * (g20 + g02) * dx_ + mu * (g21 + g12) * dy_
+                           + (mu * (g22 + g22) - iso) * dz_)
     return fm, fmom, q
 
 
