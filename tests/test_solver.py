@@ -17,6 +17,7 @@ from fvpm.config import ConfigError
 from fvpm.geometry import compute_geometry
 from fvpm.output.run_output import DIAGNOSTICS_COLUMNS
 from fvpm.particles import cubic_lattice
+from fvpm.solver.rhs import LIMITER_NONE, _muscl
 
 # Targets of the flow-solver issue (mass drift, momentum drift normalised by M·|u|max).
 # Measured: mass ≤ 7e-15, momentum ≤ 2e-15 in every case below.
@@ -82,7 +83,7 @@ def test_rotating_ball_volumes(tmp_path, update, order):
 def test_taylor_green_coarse_conserves_and_converges(tmp_path):
     """Coarse version of the Taylor–Green study (the case's ALE set-up): conservation to
     round-off, and the error of the energy decay rate falls with resolution (measured order
-    2.6 between n = 8 and 12 at t_end = 0.02; the validation runs 16/24/32 to t = 1)."""
+    2.5 between n = 8 and 12 at t_end = 0.02; the validation runs 16/24/32 to t = 1)."""
     out = run_case("taylor-green", tmp_path,
                    ["case.resolutions=[8, 12]", "run.t_end=0.02", "run.output_interval=0.01"])
     table = out["results"]["resolutions"]
@@ -108,10 +109,46 @@ def test_cli_run_writes_outputs(tmp_path, capsys):
     (["fluid.viscosty=1"], r"unknown key 'fluid\.viscosty'"),
     (["nokey"], r"expected key=value"),
     (["case.ball_radius=0"], r"case\.ball_radius = 0\.0: must be > 0"),
+    (["numerics.kappa=0.5"], r"numerics\.kappa = 0\.5: must be 0 with numerics\.limiter = "
+                             r"'van-albada'"),
+    (["numerics.kappa=1", "numerics.limiter='none'"], r"numerics\.kappa = 1\.0: must be in "
+                                                      r"\[-1, 1\)"),
 ])
 def test_bad_inputs_name_the_key(overrides, match):
     with pytest.raises(ConfigError, match=match):
         load_case_config("rotating-ball", overrides)
+
+
+@pytest.mark.parametrize("kappa", [-1.0, 0.0, 1.0 / 3.0, 0.5])
+def test_kappa_reconstruction_closed_forms(kappa):
+    """The unlimited κ-scheme on one edge of a 1-D quadratic φ = a + b x + c x²/2 (i at 0,
+    j at d) with exact gradients: both sides give a + b d/2 + κ c d²/4 (no jump; κ = 1/2 is the
+    parabola's midpoint value), a linear field its midpoint value for every κ, and an error ε
+    in ∇φ_i·d moves φ_L by (1 − κ) ε/2 (module docstring of fvpm.solver.rhs)."""
+    a, b, c, d = 0.7, -1.3, 2.9, 0.25
+    grad = np.zeros((2, 4, 3))
+    grad[0, 2, 0], grad[1, 2, 0] = b, b + c * d
+    phi_j = a + b * d + 0.5 * c * d * d
+    left, right = _muscl(a, phi_j, grad, 0, 1, 2, d, 0.0, 0.0, LIMITER_NONE, kappa)
+    expected = a + 0.5 * b * d + 0.25 * kappa * c * d * d
+    # exact to the rounding of a few operations on O(1) numbers
+    assert abs(left - expected) < 1e-15 and abs(right - expected) < 1e-15
+    grad[1, 2, 0] = b
+    left, right = _muscl(a, a + b * d, grad, 0, 1, 2, d, 0.0, 0.0, LIMITER_NONE, kappa)
+    assert abs(left - (a + 0.5 * b * d)) < 1e-15 and abs(right - (a + 0.5 * b * d)) < 1e-15
+    eps = 1e-3
+    grad[0, 2, 0] = b + eps / d
+    shifted, _ = _muscl(a, a + b * d, grad, 0, 1, 2, d, 0.0, 0.0, LIMITER_NONE, kappa)
+    assert abs((shifted - left) - 0.5 * (1.0 - kappa) * eps) < 1e-15
+
+
+def test_kappa_scheme_conserves(tmp_path):
+    """κ = 1/3 changes only the interface states: mass and momentum still to round-off."""
+    out = run_case("free-drop", tmp_path, ["run.t_end=6e-4", "numerics.limiter='none'",
+                                           "numerics.kappa=0.3333333333333333"])
+    res = out["results"]
+    assert res["mass_drift_relative"] < MASS_DRIFT_MAX
+    assert res["momentum_drift_normalised"] < MOMENTUM_DRIFT_MAX
 
 
 def test_bad_toml_file_names_the_file(tmp_path):

@@ -19,8 +19,8 @@ def taylor_green_runs(tmp_path_factory):
 
 def test_taylor_green_full(taylor_green_runs):
     """Issue targets met: the vortex runs to t = 1 L/U without a hole at every resolution,
-    the decay-rate error converges at order ≥ 2 (measured 3.03 and 3.13), mass and momentum
-    to round-off, and the eq-4 volume follows the geometric one (measured 5.7e-5 at most)."""
+    the decay-rate error converges at order ≥ 2 (measured 3.08 and 3.24), mass and momentum
+    to round-off, and the eq-4 volume follows the geometric one (measured 8.2e-5 at most)."""
     res = taylor_green_runs
     assert res["t_end"] == 1.0
     assert min(res["observed_orders"]) >= 2.0
@@ -31,16 +31,16 @@ def test_taylor_green_full(taylor_green_runs):
         assert row["volume_mismatch_eq4_max"] < 2e-4
 
 
-@pytest.mark.xfail(strict=True, reason="measured 3.38 % at n = 32 (t = 1 L/U, ALE)")
 def test_taylor_green_decay_rate_target(taylor_green_runs):
-    """Issue target: decay-rate error below 2 % at n = 32."""
+    """Issue target: decay-rate error below 2 % at n = 32 (measured 1.60 % with κ = 1/2 and
+    ale = 0.15; 3.38 % with κ = 0 and ale = 0.1, the case's set-up before)."""
     finest = taylor_green_runs["resolutions"][-1]
     assert finest["n"] == 32 and finest["decay_rate_error"] < 0.02
 
 
 def test_inviscid_taylor_green_keeps_its_energy(tmp_path):
     """Issue target (numerical dissipation): without viscosity the vortex at n = 32 keeps its
-    kinetic energy within 1 % to t = 0.1 L/U (measured 0.74 % lost, 83 s)."""
+    kinetic energy within 1 % to t = 0.1 L/U (measured 0.45 % lost, 3 min on one thread)."""
     out = run_case("taylor-green", tmp_path, ["case.resolutions=[32]", "run.t_end=0.1",
                                               "fluid.viscosity=0.0"])
     row = out["results"]["resolutions"][0]         # λ = −ln(E(t_end)/E(0))/t_end

@@ -31,7 +31,14 @@ from types import MappingProxyType
 from typing import Callable, NamedTuple
 
 from fvpm.constants import CFL_MAX
-from fvpm.options import FLUXES, GEOMETRY_UPDATES, INTEGRATORS, LIMITERS, SURFACE_ENERGIES
+from fvpm.options import (
+    FLUXES,
+    GEOMETRY_UPDATES,
+    INTEGRATORS,
+    LIMITERS,
+    SURFACE_ENERGIES,
+    UNLIMITED,
+)
 
 __all__ = ["Config", "FluidConfig", "NumericsConfig", "RunConfig", "ConfigError", "Rule",
            "build_config", "parse_override", "config_to_toml", "to_toml"]
@@ -57,7 +64,8 @@ class FluidConfig:
 @dataclass(frozen=True)
 class NumericsConfig:
     """Scheme choices. flux: interface flux; order: 1 (piecewise constant) or 2 (limited
-    reconstruction); limiter of the reconstruction; integrator: explicit SSP Runge–Kutta;
+    reconstruction); limiter of the reconstruction; kappa: κ of the unlimited
+    reconstruction (limiter "none"; fvpm.solver.rhs); integrator: explicit SSP Runge–Kutta;
     cfl: acoustic Courant number; viscous_factor, capillary_factor: safety factors of the
     viscous and capillary time-step limits (docs/method.md §8); ale: strength of the particle-shifting
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
@@ -67,6 +75,7 @@ class NumericsConfig:
     flux: str = "ausm+up"
     order: int = 2
     limiter: str = "van-albada"
+    kappa: float = 0.0
     integrator: str = "ssp-rk3"
     cfl: float = 0.3
     viscous_factor: float = 0.125
@@ -167,6 +176,11 @@ _RULES = {
                       "1: piecewise-constant interface states; 2: limited linear reconstruction"),
         "limiter": Rule(str, *_one_of(tuple(LIMITERS)), "-",
                         "slope limiter of the second-order reconstruction"),
+        "kappa": Rule(float, lambda v: -1.0 <= v < 1.0,
+                      "in [-1, 1), and 0 unless numerics.limiter = 'none'", "-",
+                      "κ of van Leer's κ-scheme for the unlimited reconstruction: 0 extrapolates "
+                      "with the gradient to the midpoint, 1/3 is third order on a uniform 1-D "
+                      "grid, 1/2 QUICK (less dissipation on smooth flows)"),
         "integrator": Rule(str, *_one_of(INTEGRATORS), "-",
                            "explicit strong-stability-preserving Runge–Kutta scheme"),
         "cfl": Rule(float, lambda v: 0.0 < v <= 1.0,
@@ -343,6 +357,11 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
         raise ConfigError(f"{src}: numerics.cfl = {numerics.cfl!r}: must be <= "
                           f"{CFL_MAX[numerics.flux]} with numerics.flux = {numerics.flux!r} "
                           "(its measured stability limit, see fvpm.constants.CFL_MAX)")
+    if numerics.kappa != 0.0 and numerics.limiter != UNLIMITED:
+        src = sources.get("numerics.kappa", "defaults")
+        raise ConfigError(f"{src}: numerics.kappa = {numerics.kappa!r}: must be 0 with "
+                          f"numerics.limiter = {numerics.limiter!r} (κ blends the unlimited "
+                          f"reconstruction only: set numerics.limiter = {UNLIMITED!r})")
     return Config(
         case=case,
         case_params=MappingProxyType(params),

@@ -5,14 +5,16 @@ compiled kernels receive the integer codes, so a name is never repeated as a str
 elsewhere.
 """
 
-__all__ = ["FLUXES", "LIMITERS", "INTEGRATORS", "GEOMETRY_UPDATES", "SURFACE_ENERGIES",
-           "PAPER"]
+__all__ = ["FLUXES", "LIMITERS", "UNLIMITED", "INTEGRATORS", "GEOMETRY_UPDATES",
+           "SURFACE_ENERGIES", "PAPER"]
 
 #: Interface flux (numerics.flux) → kernel code: AUSM+-up (Liou 2006) or Rusanov.
 FLUXES = {"ausm+up": 0, "rusanov": 1}
 
 #: Slope limiter of the second-order reconstruction (numerics.limiter) → kernel code.
 LIMITERS = {"van-albada": 0, "minmod": 1, "none": 2}
+#: The unlimited reconstruction, the only one numerics.kappa blends.
+UNLIMITED = tuple(LIMITERS)[2]
 
 #: Explicit SSP Runge–Kutta scheme (numerics.integrator).
 INTEGRATORS = ("ssp-rk3", "ssp-rk2")

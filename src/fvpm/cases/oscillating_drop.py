@@ -72,17 +72,23 @@ def deformation(state) -> float:
     return float(np.dot(w, rel[:, 2] ** 2 - 0.5 * (rel[:, 0] ** 2 + rel[:, 1] ** 2)))
 
 
-def run_one(config, out_dir, correction: str, name: str) -> dict:
-    """One run of the case with the surface energy ``correction`` (:func:`run` makes one per
-    energy): run_with_output's dict, with the deformation signal (t, D) and the damped-sine
-    fit (ω, τ, offset, amplitude, phase) added. Also read by benchmarks/dissipation_scan.py."""
-    cfg = with_correction(config, correction)
+def initial_state(config):
+    """(State, Δx): the lattice ball of the case with the n = 2 potential-flow velocity
+    u = U0 (−x, −y, 2z)/R (also read by benchmarks/dissipation_scan.py)."""
     radius = config.param("drop_radius")
     dx = radius / config.param("resolution")
     pos, radii = lattice_ball(radius, dx, config.param("kernel_ratio"))
     u0 = config.param("velocity")
     vel = u0 * np.column_stack([-pos[:, 0], -pos[:, 1], 2.0 * pos[:, 2]]) / radius
-    state = fluid_state(pos, radii, config.fluid.density, vel)
+    return fluid_state(pos, radii, config.fluid.density, vel), dx
+
+
+def run_one(config, out_dir, correction: str, name: str) -> dict:
+    """One run of the case with the surface energy ``correction`` (:func:`run` makes one per
+    energy): run_with_output's dict, with the deformation signal (t, D) and the damped-sine
+    fit (ω, τ, offset, amplitude, phase) added. Also read by benchmarks/dissipation_scan.py."""
+    cfg = with_correction(config, correction)
+    state, dx = initial_state(config)
     f = config.fluid
     recorder = StepRecorder(lambda s, ev, step: {"t": s.t, "deformation": deformation(s)},
                             initial=[{"t": 0.0, "deformation": deformation(state)}])
@@ -107,7 +113,7 @@ def run_one(config, out_dir, correction: str, name: str) -> dict:
         fit = fit_damped_oscillation(t, d, omega)
         omega_fit, tau, offset, amplitude, _ = fit
         period = 2.0 * np.pi / omega_fit
-        res = {"correction": correction, "particles": len(radii), "radius_m": r_eq,
+        res = {"correction": correction, "particles": len(state.radii), "radius_m": r_eq,
                "radius_final_union_m": r_union,
                "period_s": period, "period_error": period / period_ref - 1.0,
                "decay_time_s": tau, "deformation_offset_m2": offset,

@@ -9,7 +9,7 @@ resolution, and the observed order of convergence of its relative error is repor
 weakly compressible scheme adds an O(Ma²) error (Ma = U/a), which bounds the convergence from
 below: keep it well under the spatial error of the finest resolution.
 
-Particles: ALE shifting (numerics.ale = 0.1, :mod:`fvpm.solver.shifting`) on a lattice jittered
+Particles: ALE shifting (numerics.ale = 0.15, :mod:`fvpm.solver.shifting`) on a lattice jittered
 by 5 % of Δx, r/Δx = 1.1, to t = 1 L/U. Lagrangian particles (ale = 0) are stretched at the
 hyperbolic points of the vortex array until holes open between the balls, at t ≈ 0.09 L/U for
 r/Δx = 1 and 0.135 L/U for 1.2 (measured at n = 16): free surface appears inside the periodic
@@ -27,7 +27,16 @@ numerics.limiter=van-albada`), the decay-rate error is 22.9, 6.5, 2.5 % without 
 against 46.1, 14.4, 6.0 % with van Albada (orders 3.1–3.3 and 2.9–3.0), and the inviscid
 kinetic energy lost to t = 0.08 at n = 32 is 0.41 % against 0.85 % (benchmarks/
 dissipation_scan.py as it was then). With the ALE set-up the inviscid vortex at n = 32 loses
-0.74 % to t = 0.1 L/U.
+0.45 % to t = 0.1 L/U (0.74 % with κ = 0 and ale = 0.1).
+
+Reconstruction: κ = 1/2 (numerics.kappa, the unlimited κ-scheme, fvpm.solver.rhs), which halves
+the decay-rate error against κ = 0. Measured to t = 1 L/U at n = 16, 24, 32: 28.4, 8.32, 3.38 %
+with κ = 0 and ale = 0.1 (the case's set-up before), 13.8, 3.90, 1.54 % with κ = 1/2 and the
+same shift, but with holes (largest free-surface area 7e-6, 5e-9, 1.5e-8 L², first at t = 0.54,
+0.42, 0.24 L/U: the less damped particles are less regular); κ = 1/3 gave 18.6 and 5.35 % at
+n = 16, 24, with a hole at n = 24. With ale = 0.15 and κ = 1/2 (the defaults): 14.2, 4.06,
+1.60 % (orders 3.08, 3.24), no hole at any resolution, the eq-4 volume within 8.2e-5 of the
+geometric one (`fvpm run taylor-green --set "case.resolutions=[16,24,32]"`).
 """
 
 from pathlib import Path
@@ -62,7 +71,7 @@ PARAMS = {
 }
 BASE = {
     "fluid": {"density": 1000.0, "sound_speed": 20.0, "viscosity": 10.0},
-    "numerics": {"limiter": "none", "ale": 0.1},
+    "numerics": {"limiter": "none", "kappa": 0.5, "ale": 0.15},
     "run": {"t_end": 1.0, "output_interval": 0.02, "snapshot_interval": 0.25},
 }
 

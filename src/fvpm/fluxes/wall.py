@@ -63,7 +63,7 @@ def wall_force(shares, heights, normals, no_slip, rho, vel, grad, pd, scheme):
     rho (N,) [kg/m³], vel (N, 3) [m/s], grad (N, ≥1, 3) with ∇ρ in column 0 (order 2);
     pd: the pair data (for the neighbour densities); scheme: :class:`fvpm.solver.rhs.Scheme`.
     """
-    order, _limiter, flux_kind, mach_cutoff, mu, rho0, a0, gam = scheme
+    order, _limiter, _kappa, flux_kind, mach_cutoff, mu, rho0, a0, gam = scheme
     n, n_walls = shares.shape
     force = np.zeros((n, 3))
     for i in prange(pd.n_owned):

@@ -35,7 +35,14 @@ M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i), which is exact for linear fields (the pla
 and is only zeroth-order consistent on irregular particles). Interface states by the edge-based
 MUSCL reconstruction (Löhner, Applied CFD Techniques, 2nd ed., 2008, §10.3): with δ = φ_j − φ_i
 and d = x_j − x_i, φ_L = φ_i + ½ L(2∇φ_i·d − δ, δ), φ_R = φ_j − ½ L(2∇φ_j·d − δ, δ), L the van
-Albada or minmod limiter, applied to ρ and C (p follows from the EOS).
+Albada or minmod limiter, applied to ρ and C (p follows from the EOS). Without a limiter, L is
+van Leer's κ-scheme blend L(a, b) = ½[(1 − κ) a + (1 + κ) b] of the upwind-side difference
+a = 2∇φ_i·d − δ and the central one b = δ (van Leer, "Upwind-difference methods for
+aerodynamic problems governed by the Euler equations", Lect. Appl. Math. 22, 1985): κ = 0 (default) is φ_L = φ_i + ½∇φ_i·d, κ = 1/3 is third
+order on a uniform 1-D grid, κ = 1/2 (QUICK) interpolates a parabola through φ_i, φ_j with the
+slope ∇φ_i. Where the gradients are exact for quadratic fields the jump φ_R − φ_L vanishes for
+every κ; on irregular particles the renormalised gradient is exact only for linear fields, and
+its error enters the jump with weight (1 − κ)/2, which is what κ > 0 reduces.
 
 Viscous stress at the interface: the mean of the particle velocity gradients, corrected along
 d so that its directional derivative is the two-point difference (the usual face gradient of
@@ -60,7 +67,7 @@ from fvpm.fluxes import (
     tait_sound_speed,
     wall_force,
 )
-from fvpm.options import FLUXES, LIMITERS
+from fvpm.options import FLUXES, LIMITERS, UNLIMITED
 from fvpm.solver.state import Rates
 
 __all__ = ["Scheme", "RhsParams", "StageResult", "right_hand_side", "gradients",
@@ -68,16 +75,17 @@ __all__ = ["Scheme", "RhsParams", "StageResult", "right_hand_side", "gradients",
 
 FLUX_RUSANOV = FLUXES["rusanov"]
 LIMITER_MINMOD = LIMITERS["minmod"]
-LIMITER_NONE = LIMITERS["none"]
+LIMITER_NONE = LIMITERS[UNLIMITED]
 
 
 class Scheme(NamedTuple):
     """The scalars of the interface flux, passed to the kernels as one tuple: order (1, 2),
-    limiter and flux codes (fvpm.options), AUSM+-up M_inf, viscosity μ [Pa s], Tait ρ0
-    [kg/m³], a [m/s] and exponent."""
+    limiter and flux codes (fvpm.options), κ of the unlimited reconstruction, AUSM+-up
+    M_inf, viscosity μ [Pa s], Tait ρ0 [kg/m³], a [m/s] and exponent."""
 
     order: int
     limiter: int
+    kappa: float
     flux: int
     mach_cutoff: float
     viscosity: float
@@ -106,8 +114,8 @@ class RhsParams:
     @classmethod
     def from_config(cls, config, domain, prescribed_velocity=None) -> "RhsParams":
         f, nm = config.fluid, config.numerics
-        scheme = Scheme(nm.order, LIMITERS[nm.limiter], FLUXES[nm.flux], nm.mach_cutoff,
-                        f.viscosity, f.density, f.sound_speed, f.tait_exponent)
+        scheme = Scheme(nm.order, LIMITERS[nm.limiter], nm.kappa, FLUXES[nm.flux],
+                        nm.mach_cutoff, f.viscosity, f.density, f.sound_speed, f.tait_exponent)
         return cls(scheme, np.asarray(f.gravity, dtype=np.float64),
                    nm.order == 2 or f.viscosity > 0.0, domain, prescribed_velocity)
 
@@ -236,11 +244,12 @@ def gradients(fields, pd, volume):
 
 
 @njit(cache=True)
-def _limit(a, b, kind):
+def _limit(a, b, kind, kappa):
     """Slope limiter L(a, b): van Albada (smooth) or minmod, 0 at extrema (a b ≤ 0); or none:
-    the unlimited central-upwind average ½(a + b), i.e. φ_L = φ_i + ∇φ_i·d/2 (smooth flows)."""
+    the unlimited κ-scheme blend ½[(1 − κ) a + (1 + κ) b] (smooth flows; κ = 0: ½(a + b),
+    i.e. φ_L = φ_i + ∇φ_i·d/2)."""
     if kind == LIMITER_NONE:
-        return 0.5 * (a + b)
+        return 0.5 * ((1.0 - kappa) * a + (1.0 + kappa) * b)
     if a * b <= 0.0:
         return 0.0
     if kind == LIMITER_MINMOD:
@@ -250,14 +259,14 @@ def _limit(a, b, kind):
 
 
 @njit(cache=True, inline="always")
-def _muscl(a, b, grad, i, j, k, d0, d1, d2, limiter):
+def _muscl(a, b, grad, i, j, k, d0, d1, d2, limiter, kappa):
     """Edge-based MUSCL interface states of field k between particles i (value a) and j
     (value b), d = x_j − x_i: φ_L = a + ½ L(2∇φ_i·d − δ, δ), φ_R = b − ½ L(2∇φ_j·d − δ, δ)."""
     dlt = b - a
     gi = grad[i, k, 0] * d0 + grad[i, k, 1] * d1 + grad[i, k, 2] * d2
     gj = grad[j, k, 0] * d0 + grad[j, k, 1] * d1 + grad[j, k, 2] * d2
-    return (a + 0.5 * _limit(2.0 * gi - dlt, dlt, limiter),
-            b - 0.5 * _limit(2.0 * gj - dlt, dlt, limiter))
+    return (a + 0.5 * _limit(2.0 * gi - dlt, dlt, limiter, kappa),
+            b - 0.5 * _limit(2.0 * gj - dlt, dlt, limiter, kappa))
 
 
 @njit(cache=True, parallel=True)
@@ -269,7 +278,7 @@ def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
     Returns fm (P,), fmom (P, 3) [already × |Δ|, viscous traction included] and q (P,):
     q = ẋ_j·Γ_ij − ẋ_i·Γ_ji, the contribution of the pair to dV_i/dt (−q to dV_j/dt).
     """
-    order, limiter, flux_kind, mach_cutoff, mu, rho0, a0, gam = scheme
+    order, limiter, kappa, flux_kind, mach_cutoff, mu, rho0, a0, gam = scheme
     gamma_ij, gamma_ji, delta = pd.gamma_ij, pd.gamma_ji, pd.delta
     n_pairs = pd.first.shape[0]
     fm = np.zeros(n_pairs)
@@ -295,10 +304,10 @@ def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
         ul1, ur1 = vel[i, 1], vel[j, 1]
         ul2, ur2 = vel[i, 2], vel[j, 2]
         if order == 2:
-            rl, rr = _muscl(rl, rr, grad, i, j, 0, d0, d1, d2, limiter)
-            ul0, ur0 = _muscl(ul0, ur0, grad, i, j, 1, d0, d1, d2, limiter)
-            ul1, ur1 = _muscl(ul1, ur1, grad, i, j, 2, d0, d1, d2, limiter)
-            ul2, ur2 = _muscl(ul2, ur2, grad, i, j, 3, d0, d1, d2, limiter)
+            rl, rr = _muscl(rl, rr, grad, i, j, 0, d0, d1, d2, limiter, kappa)
+            ul0, ur0 = _muscl(ul0, ur0, grad, i, j, 1, d0, d1, d2, limiter, kappa)
+            ul1, ur1 = _muscl(ul1, ur1, grad, i, j, 2, d0, d1, d2, limiter, kappa)
+            ul2, ur2 = _muscl(ul2, ur2, grad, i, j, 3, d0, d1, d2, limiter, kappa)
         pl = tait_pressure(rl, rho0, a0, gam)
         pr = tait_pressure(rr, rho0, a0, gam)
         cl = tait_sound_speed(rl, rho0, a0, gam)
