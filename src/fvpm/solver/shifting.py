@@ -24,7 +24,8 @@ and the shift velocity is gradient descent on U on the acoustic time scale,
 with a₀ the configured sound speed (fluid.sound_speed) and ale = numerics.ale. Linearised on
 a cubic lattice at r/Δx = 1 the restoring rate is about 5 ale a₀/Δx, i.e. about 1.5 ale per
 acoustic step at CFL 0.3. On the Taylor–Green vortex (r/Δx = 1.1, n = 24) ale = 0.1 runs
-smoothly and 0.4 drives density variations past 3 % within 20 steps.
+smoothly and 0.4 drives density variations past 3 % within 20 steps; the case runs at 0.15,
+which its less dissipative κ = 1/2 reconstruction needs to keep every hole closed.
 
 A perfect lattice is an equilibrium of any such pair energy (each ball is a centre of
 symmetry of its neighbours), also when the flow stretches it uniformly: the rearrangement
