@@ -38,11 +38,12 @@ and d = x_j − x_i, φ_L = φ_i + ½ L(2∇φ_i·d − δ, δ), φ_R = φ_j −
 Albada or minmod limiter, applied to ρ and C (p follows from the EOS). Without a limiter, L is
 van Leer's κ-scheme blend L(a, b) = ½[(1 − κ) a + (1 + κ) b] of the upwind-side difference
 a = 2∇φ_i·d − δ and the central one b = δ (van Leer, "Upwind-difference methods for
-aerodynamic problems governed by the Euler equations", Lect. Appl. Math. 22, 1985): κ = 0 (default) is φ_L = φ_i + ½∇φ_i·d, κ = 1/3 is third
-order on a uniform 1-D grid, κ = 1/2 (QUICK) interpolates a parabola through φ_i, φ_j with the
-slope ∇φ_i. Where the gradients are exact for quadratic fields the jump φ_R − φ_L vanishes for
-every κ; on irregular particles the renormalised gradient is exact only for linear fields, and
-its error enters the jump with weight (1 − κ)/2, which is what κ > 0 reduces.
+aerodynamic problems governed by the Euler equations", Lect. Appl. Math. 22, 1985): κ = 0
+(default) is φ_L = φ_i + ½∇φ_i·d, κ = 1/3 is third order on a uniform 1-D grid, κ = 1/2
+(QUICK) interpolates a parabola through φ_i, φ_j with the slope ∇φ_i. Where the gradients
+are exact for quadratic fields the jump φ_R − φ_L vanishes for every κ; on irregular particles
+the renormalised gradient is exact only for linear fields, and its error enters the jump with
+weight (1 − κ)/2, which is what κ > 0 reduces.
 
 Viscous stress at the interface: the mean of the particle velocity gradients, corrected along
 d so that its directional derivative is the two-point difference (the usual face gradient of
