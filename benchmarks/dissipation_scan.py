@@ -78,10 +78,8 @@ def free_stretch(sets: list[str], out: str) -> tuple[float, float, float]:
     """(Rayleigh period [s], KE lost from t = 0, KE lost from the first row) of the drop's
     initial flow with γ = 0, run for one Rayleigh period of the case's γ."""
     config = load_case_config("oscillating-drop", sets + ["fluid.viscosity=0.0"])
-    f = config.fluid
     state, dx = oscillating_drop.initial_state(config)
-    r_eq = (3.0 * state.mass.sum() / (4.0 * math.pi * f.density)) ** (1.0 / 3.0)
-    period = 2.0 * math.pi / math.sqrt(8.0 * f.surface_tension / (f.density * r_eq ** 3))
+    _, period = oscillating_drop.rayleigh_period(state, config.fluid)
     config = load_case_config("oscillating-drop", sets + ["fluid.viscosity=0.0",
                                                           "fluid.surface_tension=0.0",
                                                           f"run.t_end={period!r}"])

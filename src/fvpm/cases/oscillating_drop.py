@@ -83,6 +83,16 @@ def initial_state(config):
     return fluid_state(pos, radii, config.fluid.density, vel), dx
 
 
+def rayleigh_period(state, fluid) -> tuple[float, float]:
+    """(R [m], T [s]): the drop's radius and the n = 2 Rayleigh period 2π/ω, ω² = 8γ/(ρR³).
+    ω needs only ρR³ = 3M/(4π), which mass conservation keeps exact; the union volume itself
+    shrinks by Δp/(ρ0 a²) ≈ 0.6 % as the Laplace pressure compresses the weakly compressible
+    drop, so R is taken from the mass at ρ0 (also read by benchmarks/dissipation_scan.py)."""
+    r_eq = float((3.0 * state.mass.sum() / (4.0 * np.pi * fluid.density)) ** (1.0 / 3.0))
+    omega = np.sqrt(8.0 * fluid.surface_tension / (fluid.density * r_eq ** 3))
+    return r_eq, float(2.0 * np.pi / omega)
+
+
 def run_one(config, out_dir, correction: str, name: str) -> dict:
     """One run of the case with the surface energy ``correction`` (:func:`run` makes one per
     energy): run_with_output's dict, with the deformation signal (t, D) and the damped-sine
@@ -101,13 +111,9 @@ def run_one(config, out_dir, correction: str, name: str) -> dict:
     def analyse(final, ev, rows, model):
         nonlocal fit
         t, d = signal().T
-        # Rayleigh's ω² = 8γ/(ρR³) needs only ρR³ = 3M/(4π), which mass conservation keeps
-        # exact; the union volume itself shrinks by Δp/(ρ0 a²) ≈ 0.6 % as the Laplace pressure
-        # compresses the weakly compressible drop, so R is taken from the mass at ρ0.
-        r_eq = float((3.0 * state.mass.sum() / (4.0 * np.pi * f.density)) ** (1.0 / 3.0))
+        r_eq, period_ref = rayleigh_period(state, f)
+        omega = 2.0 * np.pi / period_ref
         r_union = float((3.0 * ev.geometry.volume.sum() / (4.0 * np.pi)) ** (1.0 / 3.0))
-        omega = np.sqrt(8.0 * f.surface_tension / (f.density * r_eq ** 3))
-        period_ref = 2.0 * np.pi / omega
         tau_ref = r_eq ** 2 / (5.0 * f.viscosity / f.density) if f.viscosity > 0 else None
         crossings = measured_period(t, d)
         fit = fit_damped_oscillation(t, d, omega)
