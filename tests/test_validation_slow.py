@@ -179,8 +179,8 @@ def sessile_runs(tmp_path_factory):
     return run_case("sessile-drop", tmp_path_factory.mktemp("sessile"))["results"]["runs"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured at R/Δx = 6: 40° → 50.2°, 90° → 91.6°, "
-                   "140° → 150.3°; the base radius at 140° is 23 % small")
+@pytest.mark.xfail(strict=True, reason="measured at R/Δx = 6 (macroscopic cap): 40° → 44.2° "
+                   "(height +7.2 %, base radius −3.9 %), 140° → 150.3° (base radius −23.7 %)")
 def test_sessile_contact_angle_target(sessile_runs):
     for r in sessile_runs:
         assert abs(r["contact_angle_error_deg"]) < 2.0
@@ -189,13 +189,17 @@ def test_sessile_contact_angle_target(sessile_runs):
 
 def test_sessile_contact_angles_ordered_and_near(sessile_runs):
     # what is met: the wetting energy alone orders and places the angles (measured errors
-    # +10.2°, +1.6°, +10.3°), and the mass and momentum are conserved
+    # +4.2°, −0.3°, +10.3°), 90° within the targets (height −0.24 %, base radius +0.24 %),
+    # and the mass and momentum are conserved
     measured = [r["measured_contact_angle_deg"] for r in sessile_runs]
     assert measured == sorted(measured)
     for r in sessile_runs:
         assert abs(r["contact_angle_error_deg"]) < 12.0
         assert r["mass_drift_relative"] < 1e-12
         assert r["momentum_drift_normalised"] < 1e-10
+        if r["contact_angle_deg"] == 90:
+            assert abs(r["contact_angle_error_deg"]) < 2.0
+            assert abs(r["height_error"]) < 0.02 and abs(r["base_radius_error"]) < 0.02
 
 
 def test_dam_break_front(tmp_path):

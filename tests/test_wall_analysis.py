@@ -11,6 +11,7 @@ import pytest
 
 from fvpm.cases.wall_analysis import (
     cap_height,
+    cap_volume,
     compare_front,
     contact_angle_from_cap,
     fit_sphere,
@@ -22,6 +23,7 @@ from fvpm.cases.wall_analysis import (
     spherical_cap,
     sphere_contact_angle,
     surge_front,
+    volume_matched_cap,
     wetted_radius,
 )
 
@@ -273,3 +275,54 @@ def test_lattice_cap_sphere_fit_bias(deg, lo, hi):
                        if c[2] + s[2] >= 0) for c in np.floor(p).astype(int).tolist()]
         points = p[np.array(surface) & (p[:, 2] > 1.0)]
         assert lo <= math.degrees(fitted_contact_angle(points, 0.0)) <= hi, r_dx
+
+
+def test_cap_volume_closed_forms():
+    r = 0.7
+    assert cap_volume(r, -r) == 0.0
+    assert cap_volume(r, 0.0) == pytest.approx(2.0 / 3.0 * math.pi * r ** 3, rel=1e-15)
+    assert cap_volume(r, r) == pytest.approx(4.0 / 3.0 * math.pi * r ** 3, rel=1e-15)
+    for deg in ANGLES_DEG:
+        th = math.radians(deg)
+        rc, _, _ = spherical_cap(0.3, th)
+        assert cap_volume(rc, -rc * math.cos(th)) == pytest.approx(0.3, rel=1e-13)
+
+
+@pytest.mark.parametrize("deg", ANGLES_DEG)
+def test_volume_matched_cap_exact(deg):
+    """Centres on a sphere δ inside the surface of a cap of angle θ, and that cap's volume:
+    the centre from the fit, the radius from the volume, so θ, H and a come out exact
+    (measured ≤ 9e-15 rad and 2.2e-14 relative). Points within r of the wall are left out."""
+    th = math.radians(deg)
+    radius, delta, r = 1.3e-3, 0.1e-3, 0.02e-3
+    rng = np.random.default_rng(7)
+    p = _cap_points(th, radius - delta, 400, rng)
+    p[:, 2] -= delta * math.cos(th)        # the centre of the cap of radius R
+    d = -radius * math.cos(th)
+    keep = p[:, 2] > WALL_Z
+    p = p[keep]
+    volume = cap_volume(radius, d)
+    radii = np.full(len(p), r)
+    cap = volume_matched_cap(p, radii, np.ones(len(p)), volume, WALL_Z)
+    assert cap["angle"] == pytest.approx(th, abs=1e-12)
+    assert cap["radius"] == pytest.approx(radius, rel=1e-12)
+    assert cap["height"] == pytest.approx(radius * (1.0 - math.cos(th)), rel=1e-12)
+    assert cap["base_radius"] == pytest.approx(radius * math.sin(th), rel=1e-12)
+    # free_surface as exposed areas: zero areas are left out
+    areas = np.where(np.arange(len(p)) % 2 == 0, 1.0, 0.0)
+    moved = p.copy()
+    moved[areas == 0.0] += 1e-4                        # off the sphere, but not picked
+    again = volume_matched_cap(moved, radii, areas, volume, WALL_Z)
+    assert again["angle"] == pytest.approx(th, abs=1e-12)
+
+
+def test_volume_matched_cap_drop_off_the_wall_and_too_few_points():
+    rng = np.random.default_rng(3)
+    u = rng.normal(size=(50, 3))
+    p = 0.5e-3 * u / np.linalg.norm(u, axis=1)[:, None] + [0.0, 0.0, WALL_Z + 2e-3]
+    volume = 4.0 / 3.0 * math.pi * 0.6e-3 ** 3
+    cap = volume_matched_cap(p, np.full(50, 0.1e-3), np.ones(50), volume, WALL_Z)
+    assert cap["angle"] == math.pi and cap["base_radius"] == 0.0
+    assert cap["radius"] == pytest.approx(0.6e-3, rel=1e-12)
+    with pytest.raises(ValueError, match="points"):
+        volume_matched_cap(p[:3], np.full(3, 0.1e-3), np.ones(3), volume, WALL_Z)

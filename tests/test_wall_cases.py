@@ -12,9 +12,10 @@ import pytest
 
 from fvpm.cases import load_case_config, run_case
 from fvpm.cases.sessile_drop import floor, initial_drop
-from fvpm.cases.wall_analysis import spherical_cap
+from fvpm.cases.wall_analysis import spherical_cap, volume_matched_cap
 from fvpm.cases.wall_drops import cap_angle_from_volume
 from fvpm.geometry import compute_geometry
+from fvpm.particles import Ball, fill_lattice
 
 MASS_DRIFT_MAX = 1e-12       # measured ≤ 3e-13 (drop impact, 4700 steps)
 MOMENTUM_DRIFT_MAX = 1e-10   # measured ≤ 3e-13 (normalised by the impulses)
@@ -83,6 +84,39 @@ def test_sessile_cap_start_is_the_cap_of_each_angle():
         measured.append(math.degrees(cap_angle_from_volume(g.volume.sum(), base)))
     assert measured == sorted(measured)
     assert all(abs(m - deg) < 15.0 for m, deg in zip(measured, (40, 90, 140)))
+
+#: |macroscopic cap − body angle| on lattice-filled caps, R/Δx = 8, 10, θ = 40°, 90°, 140°:
+#: measured 0.84, 0.82, 0.06 and 0.84, 0.85, 0.57 degrees
+CAP_FIT_BIAS_MAX_DEG = 1.0
+
+
+@pytest.mark.parametrize("r_dx", [8, 10])
+def test_volume_matched_cap_on_lattice_bodies(r_dx):
+    """The macroscopic angle of a lattice-filled cap is known independently: away from the
+    wall its union of balls is that of the uncut lattice ball (centre d from the wall), whose
+    smooth radius R_V is the radius of the sphere of its union volume, so θ_body =
+    arccos(−d/R_V). volume_matched_cap finds it from the cut drop alone; the angle from the
+    volume and the wetted area does not (measured +8.9° and +7.0° at 40°, +3.3° and +2.6° at
+    90°, R/Δx = 8 and 10: the contact-line zone)."""
+    wall = floor(90)
+    for deg in (40, 90, 140):
+        th = math.radians(deg)
+        dx = 1.0 / r_dx
+        r_cap, _, _ = spherical_cap(2.0 / 3.0 * math.pi, th)
+        d = -r_cap * math.cos(th)
+        pos, radii = fill_lattice(Ball((0.0, 0.0, d), r_cap), dx, 1.2, origin=(0.0, 0.0, 0.5 * dx))
+        whole = compute_geometry(pos, radii)
+        r_v = (3.0 * whole.volume.sum() / (4.0 * math.pi)) ** (1.0 / 3.0)
+        body = math.degrees(math.acos(-d / r_v))
+        keep = pos[:, 2] > 0.0
+        p, r = np.ascontiguousarray(pos[keep]), np.ascontiguousarray(radii[keep])
+        g = compute_geometry(p, r, walls=(wall.wall_points, wall.wall_normals))
+        cap = volume_matched_cap(p, r, g.exposed_area, g.volume.sum(), 0.0)
+        assert abs(math.degrees(cap["angle"]) - body) < CAP_FIT_BIAS_MAX_DEG, deg
+        base = math.sqrt(g.wall_area.sum() / math.pi)
+        if deg == 40:
+            assert math.degrees(cap_angle_from_volume(g.volume.sum(), base)) - body > 5.0
+
 
 def test_drop_impact_short(tmp_path):
     res = run_case("drop-impact-hydrophilic", tmp_path, [

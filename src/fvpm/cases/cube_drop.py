@@ -40,9 +40,15 @@ PARAMS = {
     "average_from": (2.0 / 3.0, float, lambda v: 0.0 <= v < 1.0, "in [0, 1)", "-",
                      "results are averaged from this fraction of t_end on"),
 }
+#: numerics.cfl = 0.5 (the global default is 0.3; AUSM+-up accepts up to 0.55): the step is
+#: acoustic-limited (the capillary limit is about 4× larger), so this is 1.6× fewer steps.
+#: Measured on cube-drop-coarse, back to back: 1335 → 840 steps, 3 min 8 s → 1 min 58 s;
+#: pressure jump −6.16 → −6.27 % of 2γ/R, union radius unchanged to 1e-6, the eq-4 volume
+#: mismatch 3.8e-4 → 1.2e-3 (a time error, ∝ Δt²).
 BASE = {
     "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 2.5},
-    "run": {"t_end": 0.03, "output_interval": 2.5e-4, "snapshot_interval": 2.5e-3},
+    "numerics": {"cfl": 0.5},
+    "run": {"t_end": 0.03, "output_interval": 5.0e-4, "snapshot_interval": 2.5e-3},
 }
 
 

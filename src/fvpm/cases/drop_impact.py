@@ -26,7 +26,7 @@ import numpy as np
 
 from fvpm.cases.common import StepRecorder, conservation_results, run_with_output
 from fvpm.cases.wall_analysis import spherical_cap
-from fvpm.cases.wall_drops import drop_on_wall, slice_picture
+from fvpm.cases.wall_drops import CAP_METHOD, drop_on_wall, slice_picture
 from fvpm.domain import Domain
 from fvpm.particles import lattice_ball
 from fvpm.solver import fluid_state
@@ -98,9 +98,9 @@ def run(config, out_dir: Path) -> dict:
                "resolution_R_dx": config.param("resolution"),
                "impact_time_s": impact, "final_time_after_impact_s":
                    None if impact is None else final.t - impact,
-               "final_contact_angle_deg": mean["angle_volume_deg"],
-               "contact_angle_method": "spherical cap of the drop volume Σ V_i and the exact "
-                                       "wetted area A_LS (base radius √(A_LS/π))",
+               "final_contact_angle_deg": mean["angle_cap_deg"],
+               "contact_angle_method": CAP_METHOD,
+               "final_contact_angle_from_wetted_area_deg": mean["angle_volume_deg"],
                "final_contact_angle_from_height_deg": mean["angle_height_deg"],
                "spread_radius_m": mean["base_radius"], "spread_radius_reference_m": a_ref,
                "height_m": mean["height"], "height_reference_m": h_ref,

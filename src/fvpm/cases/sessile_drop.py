@@ -11,9 +11,11 @@ fails at 17 ms, its contact-line particles pressed onto the wall) — relaxes un
 surface tension and wetting (energy γ(A_LA − cos θ A_LS),
 docs/method.md §7) to the spherical cap of its volume at the contact angle θ. The viscosity
 (default 0.05 Pa s) damps the relaxation; gravity is off (Bond number 0). Measured over the
-last third of each run (:mod:`fvpm.cases.wall_drops`): the contact angle from the volume and
-the exact wetted area (primary) and from height and base radius, the height and the base
-radius, against the spherical cap of the drop's own volume (summary.json `runs`).
+last third of each run (:mod:`fvpm.cases.wall_drops`): the contact angle, height and base
+radius of the macroscopic cap (the sphere fitted to the free surface clear of the wall, with
+the drop's volume), against the spherical cap of the drop's own volume at θ (summary.json
+`runs`); also the angles from the volume and the exact wetted area and from the union's
+height and the wetted radius, which carry the contact-line zone with them.
 Targets: angle within 2° of the input, height and base radius within 2 %.
 """
 
@@ -24,7 +26,7 @@ import numpy as np
 
 from fvpm.cases.common import StepRecorder, conservation_results, rewrite_summary, run_with_output
 from fvpm.cases.wall_analysis import spherical_cap
-from fvpm.cases.wall_drops import drop_on_wall, slice_picture
+from fvpm.cases.wall_drops import CAP_METHOD, drop_on_wall, slice_picture
 from fvpm.domain import Domain
 from fvpm.particles import Ball, fill_lattice, lattice_ball
 from fvpm.solver import fluid_state
@@ -99,15 +101,16 @@ def _one(config, out_dir, angle, name):
         _, h_ref, a_ref = spherical_cap(mean["volume"], math.radians(angle))
         res = {"contact_angle_deg": angle, "particles": len(radii), "resolution_R_dx":
                config.param("resolution"),
-               "measured_contact_angle_deg": mean["angle_volume_deg"],
-               "contact_angle_method": "spherical cap of the drop volume Σ V_i and the exact "
-                                       "wetted area A_LS (base radius √(A_LS/π))",
-               "contact_angle_error_deg": mean["angle_volume_deg"] - angle,
+               "measured_contact_angle_deg": mean["angle_cap_deg"],
+               "contact_angle_method": CAP_METHOD,
+               "contact_angle_error_deg": mean["angle_cap_deg"] - angle,
+               "contact_angle_from_wetted_area_deg": mean["angle_volume_deg"],
                "contact_angle_from_height_deg": mean["angle_height_deg"],
-               "height_m": mean["height"], "height_reference_m": h_ref,
-               "height_error": mean["height"] / h_ref - 1.0,
-               "base_radius_m": mean["base_radius"], "base_radius_reference_m": a_ref,
-               "base_radius_error": mean["base_radius"] / a_ref - 1.0,
+               "height_m": mean["cap_height"], "height_reference_m": h_ref,
+               "height_error": mean["cap_height"] / h_ref - 1.0,
+               "base_radius_m": mean["cap_base_radius"], "base_radius_reference_m": a_ref,
+               "base_radius_error": mean["cap_base_radius"] / a_ref - 1.0,
+               "union_top_height_m": mean["height"], "wetted_radius_m": mean["base_radius"],
                "volume_m3": mean["volume"], "mean_speed_m_s": mean["mean_speed"]}
         res.update(conservation_results(rows))
         slice_picture(Path(out_dir) / "drop.png",

@@ -13,9 +13,9 @@ from importlib import resources
 import numpy as np
 
 __all__ = ["spherical_cap", "contact_angle_from_cap", "fit_sphere", "sphere_contact_angle",
-           "fitted_contact_angle", "cap_height", "wetted_radius", "hydrostatic_pressure",
-           "hydrostatic_error", "surge_front", "martin_moyce_front", "compare_front",
-           "plot_front", "MARTIN_MOYCE_SOURCE"]
+           "fitted_contact_angle", "cap_volume", "volume_matched_cap", "cap_height",
+           "wetted_radius", "hydrostatic_pressure", "hydrostatic_error", "surge_front",
+           "martin_moyce_front", "compare_front", "plot_front", "MARTIN_MOYCE_SOURCE"]
 
 #: The source of martin_moyce_1952_n2.csv, for captions and reports.
 MARTIN_MOYCE_SOURCE = ("Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, 312-324, Fig. 3, "
@@ -107,6 +107,63 @@ def fitted_contact_angle(points, wall_z: float) -> float:
     """
     centre, radius = fit_sphere(points)
     return sphere_contact_angle(centre, radius, wall_z)
+
+
+def cap_volume(radius: float, centre_height: float) -> float:
+    """Volume [m³] of the part above a wall of the ball of radius R whose centre lies d above
+    the wall (−R ≤ d ≤ R): the cap of height H = R + d, V = π H² (3R − H)/3."""
+    h = radius + centre_height
+    return math.pi * h * h * (3.0 * radius - h) / 3.0
+
+
+def volume_matched_cap(positions, radii, free_surface, volume: float, wall_z: float) -> dict:
+    """The macroscopic spherical cap of a drop on the wall z = z_w, away from its contact line:
+    the centre c of the sphere fitted (:func:`fit_sphere`) to the centres of the free-surface
+    particles that the wall does not cut (z_i − z_w > r_i), and the radius R_s for which the
+    cap of that sphere above the wall holds the drop's volume V (Σ V_i).
+
+    Why: the centres lie about δ ~ Δx/2 inside the union's surface, which moves the fitted
+    radius but not the fitted centre (:func:`fitted_contact_angle`); the volume fixes the
+    radius of the surface itself. The contact-line zone (balls cut by the wall) is left out,
+    because there the union of balls cannot follow a wedge: its outermost ball meets the wall
+    at arccos(−h/r), about 115° for a centre at h = Δx/2 with r = 1.2 Δx, whatever θ. The
+    wetted area A_LS ends at that ball's disc, short of where the macroscopic cap meets the
+    wall, so angles from A_LS (:func:`fvpm.cases.wall_drops.cap_angle_from_volume`) carry the
+    contact-line zone with them. Measured on lattice-filled caps, whose macroscopic angle
+    arccos(−d/R_V) is known from the union volume of the uncut ball (tests/
+    test_wall_analysis.py): this cap is within 0.9° of it at R/Δx = 8 … 12 for θ = 40°, 90°,
+    140° (2.7° at R/Δx = 6), the cap from V and A_LS 6 … 9° off at 40° and 3° at 90°.
+
+    free_surface: (N,) mask or exposed areas A_i (> 0: on the free surface). Returns angle θ
+    [rad], radius R_s, centre_height d = c_z − z_w, height H = R_s + d and base radius
+    a = √(R_s² − d²) [m]. A fitted centre so high that the ball of volume V would not reach
+    the wall (the drop has left it) gives θ = π, a = 0 and H = 2 R_s. ValueError (from
+    :func:`fit_sphere`) when fewer than 4 such particles do not determine a sphere.
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    r = np.asarray(radii, dtype=np.float64)
+    pick = (np.asarray(free_surface) > 0) & (p[:, 2] - wall_z > r)
+    centre, fitted = fit_sphere(p[pick])
+    d = float(centre[2]) - wall_z
+    if d > 0.0 and volume <= 4.0 / 3.0 * math.pi * d ** 3:
+        rs = (3.0 * volume / (4.0 * math.pi)) ** (1.0 / 3.0)
+        return {"angle": math.pi, "radius": rs, "centre_height": d, "height": 2.0 * rs,
+                "base_radius": 0.0}
+    # cap_volume(R, d) grows with R from V(|d|) (0, or the ball of radius d) to ∞: bisection
+    lo = abs(d)
+    hi = max(2.0 * lo, fitted, 1e-300)
+    while cap_volume(hi, d) < volume:
+        hi *= 2.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if cap_volume(mid, d) > volume:
+            hi = mid
+        else:
+            lo = mid
+    rs = 0.5 * (lo + hi)
+    cos_t = min(1.0, max(-1.0, -d / rs))
+    return {"angle": math.acos(cos_t), "radius": rs, "centre_height": d, "height": rs + d,
+            "base_radius": math.sqrt(max(rs * rs - d * d, 0.0))}
 
 
 def cap_height(positions, radii, wall_z: float, free_surface=None) -> float:

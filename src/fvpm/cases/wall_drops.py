@@ -6,19 +6,30 @@ the exact geometry, not on particle centres:
 * volume V = Σ V_i (the fluid the particles represent, eq 12 with the walls);
 * base radius a = √(A_LS/π), A_LS = Σ_i s_i the exact wetted area (the union of the discs);
 * height H = max over free-surface particles of z_i + r_i (the top of the union);
-* contact angle θ_Va: the spherical cap of volume V and base radius a, solved for θ
-  (V = π a³ (2 − 3 cos θ + cos³ θ)/(3 sin³ θ), monotonic in θ) — the primary measure, since V and
-  A_LS are exact integrals of the represented fluid; and θ_Ha = 2 atan(H/a) (exact for a cap;
-  H carries the bumps of the top balls, up to ~0.2 Δx: a second, biased estimate).
+* contact angle, height and base radius of the macroscopic cap (the primary measure): the
+  sphere fitted to the free-surface centres that the wall does not cut, with the radius that
+  gives the cap the volume V (:func:`fvpm.cases.wall_analysis.volume_matched_cap`). It leaves
+  out the contact-line zone, where no union of balls follows a wedge;
+* θ_Va: the spherical cap of volume V and base radius a, solved for θ
+  (V = π a³ (2 − 3 cos θ + cos³ θ)/(3 sin³ θ), monotonic in θ), and θ_Ha = 2 atan(H/a). Both
+  carry the contact-line zone through a (the wetted discs end short of where the macroscopic
+  cap meets the wall) and θ_Ha the bumps of the top balls through H: on lattice-filled caps
+  of known macroscopic angle θ_Va is 6 … 9° too large at 40° and 3° at 90° (R/Δx = 8 … 12),
+  the macroscopic cap within 0.9°.
 """
 
 import math
 
 import numpy as np
 
+from fvpm.cases.wall_analysis import volume_matched_cap
 from fvpm.constants import PLOT_UNIFORM_PRESSURE_SPAN
 
-__all__ = ["drop_on_wall", "cap_angle_from_volume", "slice_picture"]
+__all__ = ["drop_on_wall", "cap_angle_from_volume", "slice_picture", "CAP_METHOD"]
+
+#: how the cases' contact angle, height and base radius are measured (summary.json)
+CAP_METHOD = ("macroscopic spherical cap: sphere fitted to the centres of the free-surface "
+              "particles clear of the wall (z_i > r_i), radius matched to the drop volume Σ V_i")
 
 
 def cap_angle_from_volume(volume: float, base_radius: float) -> float:
@@ -41,8 +52,10 @@ def cap_angle_from_volume(volume: float, base_radius: float) -> float:
 
 
 def drop_on_wall(state, ev) -> dict:
-    """Shape of a drop on wall 0 (module docstring): t, volume, wetted area, base radius,
-    height, both contact angles [deg], mean speed."""
+    """Shape of a drop on wall 0 (module docstring): t, volume, wetted area, the macroscopic
+    cap's angle [deg], height and base radius (NaN where its fit is undetermined: fewer than
+    four free-surface balls clear of the wall), wetted radius √(A_LS/π), top of the union,
+    the angles θ_Va and θ_Ha [deg], mean and largest speed."""
     g = ev.geometry
     volume = float(g.volume.sum())
     wetted = float(g.wall_area[:, 0].sum())
@@ -50,8 +63,13 @@ def drop_on_wall(state, ev) -> dict:
     free = g.exposed_area > 0.0
     height = float(np.max(state.positions[free, 2] + state.radii[free])) if free.any() else 0.0
     speed = np.linalg.norm(state.velocity, axis=1)
-    return {"t": state.t, "volume": volume, "wetted_area": wetted, "base_radius": a,
-            "height": height,
+    try:
+        cap = volume_matched_cap(state.positions, state.radii, g.exposed_area, volume, 0.0)
+    except ValueError:
+        cap = {"angle": math.nan, "height": math.nan, "base_radius": math.nan}
+    return {"t": state.t, "volume": volume, "wetted_area": wetted,
+            "angle_cap_deg": math.degrees(cap["angle"]), "cap_height": cap["height"],
+            "cap_base_radius": cap["base_radius"], "base_radius": a, "height": height,
             "angle_volume_deg": math.degrees(cap_angle_from_volume(volume, a)) if a > 0 else 180.0,
             "angle_height_deg": math.degrees(2.0 * math.atan2(height, a)),
             "mean_speed": float(speed.mean()), "max_speed": float(speed.max())}
