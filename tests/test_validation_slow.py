@@ -211,8 +211,9 @@ def test_dam_break_front(tmp_path):
 
 @pytest.mark.parametrize("case", ["drop-impact-hydrophobic", "drop-impact-hydrophilic"])
 def test_drop_impacts(tmp_path, case):
-    # measured final angles 136.9° (140°) and 55.5° (40°) at R/Δx = 4: reported, no target in
-    # the issue beyond the pictures; the drop has come to rest (mean speed ≤ 1e-3 m/s)
+    # measured final angles 129.4° (140°) and 48.0° (40°) at R/Δx = 4 (macroscopic cap; 136.9°
+    # and 55.5° from the volume and the wetted area): reported, no target in the issue beyond
+    # the pictures; the drop has come to rest (mean speed 3.9e-4 and 8.1e-4 m/s)
     res = run_case(case, tmp_path)["results"]
     assert res["impact_time_s"] is not None and res["mean_speed_m_s"] < 0.01
     assert (tmp_path / "impact_early.png").exists() and (tmp_path / "impact_final.png").exists()

@@ -11,6 +11,7 @@ import pytest
 
 from fvpm.cases.wall_analysis import (
     cap_height,
+    cap_surface_area,
     cap_volume,
     compare_front,
     contact_angle_from_cap,
@@ -20,10 +21,12 @@ from fvpm.cases.wall_analysis import (
     hydrostatic_pressure,
     martin_moyce_front,
     plot_front,
+    segment_area,
     spherical_cap,
     sphere_contact_angle,
     surge_front,
     volume_matched_cap,
+    volume_matched_segment,
     wetted_radius,
 )
 
@@ -326,3 +329,56 @@ def test_volume_matched_cap_drop_off_the_wall_and_too_few_points():
     assert cap["radius"] == pytest.approx(0.6e-3, rel=1e-12)
     with pytest.raises(ValueError, match="points"):
         volume_matched_cap(p[:3], np.full(3, 0.1e-3), np.ones(3), volume, WALL_Z)
+
+
+@pytest.mark.parametrize("deg", ANGLES_DEG)
+def test_segment_area_against_quadrature(deg):
+    """segment_area against the midpoint rule of ∫ 2√(R² − (z − d)²) dz over the part above the
+    wall (measured ≤ 1.7e-9 relative with 200,000 strips, the rule's error; the closed form
+    R²(θ − sin θ cos θ) within 2.3e-15)."""
+    th, radius = math.radians(deg), 1.0e-3
+    d = -radius * math.cos(th)
+    n = 200_000
+    z0 = max(d - radius, 0.0)
+    z = z0 + (np.arange(n) + 0.5) * (d + radius - z0) / n
+    quad = np.sum(2.0 * np.sqrt(np.maximum(radius ** 2 - (z - d) ** 2, 0.0))) * (
+        d + radius - z0) / n
+    assert segment_area(radius, d) == pytest.approx(quad, rel=1e-8)
+    assert segment_area(radius, d) == pytest.approx(radius ** 2 * (th - math.sin(th) * math.cos(
+        th)), rel=1e-14)
+
+
+@pytest.mark.parametrize("deg", ANGLES_DEG)
+def test_volume_matched_segment_exact(deg):
+    """Centres of a ridge on a circle δ inside the surface of a segment of angle θ (any y), and
+    that segment's area: θ and R come out exact (measured ≤ 1.1e-14 rad, 8e-15 relative);
+    points within r of the wall and points with zero exposed area are left out."""
+    th, radius, delta, r = math.radians(deg), 1.3e-3, 0.1e-3, 0.02e-3
+    d = -radius * math.cos(th)
+    rng = np.random.default_rng(11)
+    phi = rng.uniform(0.0, 2.0 * math.pi, 300)
+    p = np.column_stack([(radius - delta) * np.cos(phi), rng.uniform(0.0, 1e-3, 300),
+                         WALL_Z + d + (radius - delta) * np.sin(phi)])
+    p = p[p[:, 2] > WALL_Z]
+    areas = np.where(np.arange(len(p)) % 3 == 0, 0.0, 1.0)
+    p[areas == 0.0, 0] += 2e-4                          # off the circle, but not picked
+    seg = volume_matched_segment(p, np.full(len(p), r), areas, segment_area(radius, d), WALL_Z)
+    assert seg["angle"] == pytest.approx(th, abs=1e-12)
+    assert seg["radius"] == pytest.approx(radius, rel=1e-12)
+    with pytest.raises(ValueError, match="need >= 3"):
+        volume_matched_segment(p[:2], np.full(2, r), np.ones(2), 1e-6, WALL_Z)
+
+
+@pytest.mark.parametrize("deg", ANGLES_DEG)
+def test_cap_surface_area_against_quadrature(deg):
+    """2πRH against the midpoint rule of ∫ 2πR² sin φ dφ from the top (φ = 0) to the wall
+    (cos φ = −d/R) (measured ≤ 2.9e-11 relative with 100,000 strips); a sphere above the wall
+    counts whole."""
+    th, radius = math.radians(deg), 1.0e-3
+    d = -radius * math.cos(th)
+    n = 100_000
+    phi = (np.arange(n) + 0.5) * th / n
+    quad = np.sum(2.0 * math.pi * radius ** 2 * np.sin(phi)) * th / n
+    assert cap_surface_area(radius, d) == pytest.approx(quad, rel=1e-10)
+    assert cap_surface_area(radius, 1.5 * radius) == pytest.approx(4.0 * math.pi * radius ** 2,
+                                                                    rel=1e-15)

@@ -13,7 +13,7 @@ import pytest
 from fvpm.cases import load_case_config, run_case
 from fvpm.cases.sessile_drop import floor, initial_drop
 from fvpm.cases.wall_analysis import spherical_cap, volume_matched_cap
-from fvpm.cases.wall_drops import cap_angle_from_volume
+from fvpm.cases.wall_drops import cap_angle_from_volume, young_angle
 from fvpm.geometry import compute_geometry
 from fvpm.particles import Ball, fill_lattice
 
@@ -49,6 +49,13 @@ def test_sessile_drop_short(tmp_path):
         for key in ("measured_contact_angle_deg", "height_m", "base_radius_m",
                     "height_reference_m", "base_radius_reference_m"):
             assert np.isfinite(r[key])
+        # the union of balls has more area than its smooth cap (measured k = 1.103, 1.105 here)
+        assert 1.0 < r["area_excess"] < 1.4
+        assert r["liquid_air_tension_factor"] == pytest.approx(
+            (1.0 - 1.0 / 2.4 ** 2) * r["area_excess"], rel=1e-14)
+        assert math.cos(math.radians(r["young_angle_deg"])) * r[
+            "liquid_air_tension_factor"] == pytest.approx(math.cos(math.radians(
+                r["contact_angle_deg"])), rel=1e-12)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert "contact_angle_error_max_deg" in summary["results"]
     assert (tmp_path / "drop.png").exists() and (tmp_path / "theta60" / "drop.png").exists()
@@ -62,6 +69,18 @@ def test_sessile_drop_short(tmp_path):
     h_hemi = np.genfromtxt(tmp_path / "theta60" / "drop_shape.csv", delimiter=",", names=True)
     assert h_ball["height"][0] > 1.3 * h_hemi["height"][0]
 
+
+
+def test_young_angle():
+    """c k cos θ_Y = cos θ: the identity at c k = 1, 90° kept, |cos θ| amplified by c k < 1
+    (θ = 140° → 150.6° at c k = 0.879) and NaN where no angle balances."""
+    for deg in (40.0, 90.0, 140.0):
+        assert young_angle(math.radians(deg), 1.0) == pytest.approx(math.radians(deg), abs=1e-15)
+    assert math.degrees(young_angle(math.pi / 2, 0.7)) == pytest.approx(90.0, abs=1e-12)
+    th = young_angle(math.radians(140.0), 0.879)
+    assert 0.879 * math.cos(th) == pytest.approx(math.cos(math.radians(140.0)), rel=1e-14)
+    assert math.degrees(th) > 150.0
+    assert math.isnan(young_angle(math.radians(20.0), 0.9))
 
 
 def test_sessile_cap_start_is_the_cap_of_each_angle():

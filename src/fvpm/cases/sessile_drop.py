@@ -15,7 +15,10 @@ last third of each run (:mod:`fvpm.cases.wall_drops`): the contact angle, height
 radius of the macroscopic cap (the sphere fitted to the free surface clear of the wall, with
 the drop's volume), against the spherical cap of the drop's own volume at θ (summary.json
 `runs`); also the angles from the volume and the exact wetted area and from the union's
-height and the wetted radius, which carry the contact-line zone with them.
+height and the wetted radius, which carry the contact-line zone with them; and the area excess
+k of the union over the cap, with the angle θ_Y = arccos(cos θ/(c k)) of Young's balance of
+the discrete energy (c: eq 29's factor; :func:`fvpm.cases.wall_drops.young_angle`; null in
+summary.json where |cos θ| > c k: no angle balances, the drop would spread or dewet).
 Targets: angle within 2° of the input, height and base radius within 2 %.
 """
 
@@ -26,10 +29,12 @@ import numpy as np
 
 from fvpm.cases.common import StepRecorder, conservation_results, rewrite_summary, run_with_output
 from fvpm.cases.wall_analysis import spherical_cap
-from fvpm.cases.wall_drops import CAP_METHOD, drop_on_wall, slice_picture
+from fvpm.cases.wall_drops import CAP_METHOD, drop_on_wall, slice_picture, young_angle
 from fvpm.domain import Domain
+from fvpm.options import PAPER
 from fvpm.particles import Ball, fill_lattice, lattice_ball
 from fvpm.solver import fluid_state
+from fvpm.surface_tension import correction_factor
 
 NAME = "sessile-drop"
 DESCRIPTION = "drop relaxing on a wall without gravity: contact angle, height, base radius"
@@ -99,6 +104,10 @@ def _one(config, out_dir, angle, name):
         late = [m for m in recorder.rows if m["t"] >= t_avg] or [drop_on_wall(final, ev)]
         mean = {k: float(np.mean([x[k] for x in late])) for k in late[0]}
         _, h_ref, a_ref = spherical_cap(mean["volume"], math.radians(angle))
+        # the liquid–air energy per unit smooth area over γ: eq 29's c (or 1) times the excess
+        c = (float(correction_factor(np.zeros(1, int), np.zeros(1, int), radii[:1], dx)[0])
+             if config.numerics.surface_tension_correction == PAPER else 1.0)
+        ck = c * mean["area_excess"]
         res = {"contact_angle_deg": angle, "particles": len(radii), "resolution_R_dx":
                config.param("resolution"),
                "measured_contact_angle_deg": mean["angle_cap_deg"],
@@ -110,6 +119,8 @@ def _one(config, out_dir, angle, name):
                "height_error": mean["cap_height"] / h_ref - 1.0,
                "base_radius_m": mean["cap_base_radius"], "base_radius_reference_m": a_ref,
                "base_radius_error": mean["cap_base_radius"] / a_ref - 1.0,
+               "area_excess": mean["area_excess"], "liquid_air_tension_factor": ck,
+               "young_angle_deg": math.degrees(young_angle(math.radians(angle), ck)),
                "union_top_height_m": mean["height"], "wetted_radius_m": mean["base_radius"],
                "volume_m3": mean["volume"], "mean_speed_m_s": mean["mean_speed"]}
         res.update(conservation_results(rows))

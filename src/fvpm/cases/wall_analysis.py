@@ -13,7 +13,8 @@ from importlib import resources
 import numpy as np
 
 __all__ = ["spherical_cap", "contact_angle_from_cap", "fit_sphere", "sphere_contact_angle",
-           "fitted_contact_angle", "cap_volume", "volume_matched_cap", "cap_height",
+           "fitted_contact_angle", "cap_volume", "cap_surface_area", "volume_matched_cap",
+           "segment_area", "volume_matched_segment", "cap_height",
            "wetted_radius", "hydrostatic_pressure", "hydrostatic_error", "surge_front",
            "martin_moyce_front", "compare_front", "plot_front", "MARTIN_MOYCE_SOURCE"]
 
@@ -67,14 +68,40 @@ def fit_sphere(points):
     p = np.asarray(points, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 3 or len(p) < 4:
         raise ValueError(f"points: must be an (M, 3) array with M >= 4, got shape {p.shape}")
+    fit = _kasa(p)
+    if fit is None:
+        raise ValueError("points: they lie on one plane or circle, no sphere is determined")
+    return fit
+
+
+def _kasa(p):
+    """(centre (D,), radius) of the algebraic least-squares sphere (D = 3) or circle (D = 2)
+    through points p (M, D) (:func:`fit_sphere`), or None when they do not determine one."""
     mean = p.mean(axis=0)
     q = p - mean
     a = np.column_stack([2.0 * q, np.ones(len(q))])
     sol, _, rank, _ = np.linalg.lstsq(a, (q * q).sum(axis=1), rcond=None)
-    if rank < 4:
-        raise ValueError("points: they lie on one plane or circle, no sphere is determined")
-    c, k = sol[:3], sol[3]
+    if rank < p.shape[1] + 1:
+        return None
+    c, k = sol[:-1], sol[-1]
     return c + mean, float(math.sqrt(k + c @ c))
+
+
+def _matching_radius(content, d: float, target: float, start: float) -> float:
+    """R ≥ |d| with content(R, d) = target, by bisection: the content above the wall (volume
+    of a cap, area of a segment) of a sphere or circle whose centre lies d above it grows with
+    R from its value at R = |d| (0, or the whole ball) to ∞."""
+    lo = abs(d)
+    hi = max(2.0 * lo, start, 1e-300)
+    while content(hi, d) < target:
+        hi *= 2.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if content(mid, d) > target:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
 
 
 def sphere_contact_angle(centre, radius: float, wall_z: float) -> float:
@@ -116,6 +143,13 @@ def cap_volume(radius: float, centre_height: float) -> float:
     return math.pi * h * h * (3.0 * radius - h) / 3.0
 
 
+def cap_surface_area(radius: float, centre_height: float) -> float:
+    """Curved (liquid–air) area [m²] of the part above a wall of the sphere of radius R whose
+    centre lies d above the wall: 2π R H with the cap height H = R + d clamped to [0, 2R]
+    (the whole sphere when it has left the wall, d ≥ R)."""
+    return 2.0 * math.pi * radius * min(max(radius + centre_height, 0.0), 2.0 * radius)
+
+
 def volume_matched_cap(positions, radii, free_surface, volume: float, wall_z: float) -> dict:
     """The macroscopic spherical cap of a drop on the wall z = z_w, away from its contact line:
     the centre c of the sphere fitted (:func:`fit_sphere`) to the centres of the free-surface
@@ -149,21 +183,46 @@ def volume_matched_cap(positions, radii, free_surface, volume: float, wall_z: fl
         rs = (3.0 * volume / (4.0 * math.pi)) ** (1.0 / 3.0)
         return {"angle": math.pi, "radius": rs, "centre_height": d, "height": 2.0 * rs,
                 "base_radius": 0.0}
-    # cap_volume(R, d) grows with R from V(|d|) (0, or the ball of radius d) to ∞: bisection
-    lo = abs(d)
-    hi = max(2.0 * lo, fitted, 1e-300)
-    while cap_volume(hi, d) < volume:
-        hi *= 2.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if cap_volume(mid, d) > volume:
-            hi = mid
-        else:
-            lo = mid
-    rs = 0.5 * (lo + hi)
+    rs = _matching_radius(cap_volume, d, volume, fitted)
     cos_t = min(1.0, max(-1.0, -d / rs))
     return {"angle": math.acos(cos_t), "radius": rs, "centre_height": d, "height": rs + d,
             "base_radius": math.sqrt(max(rs * rs - d * d, 0.0))}
+
+
+def segment_area(radius: float, centre_height: float) -> float:
+    """Area [m²] of the part above a wall of the disc of radius R whose centre lies d above the
+    wall (−R ≤ d ≤ R): R² arccos(−d/R) + d √(R² − d²) (0 at d = −R, πR²/2 at d = 0, πR² at
+    d = R). The cross-section of a ridge (a drop that is a straight cylinder along the wall)."""
+    return (radius * radius * math.acos(max(-1.0, min(1.0, -centre_height / radius)))
+            + centre_height * math.sqrt(max(radius * radius - centre_height ** 2, 0.0)))
+
+
+def volume_matched_segment(positions, radii, free_surface, area: float, wall_z: float) -> dict:
+    """The macroscopic circular segment of a ridge on the wall z = z_w (a drop periodic along
+    y, straight contact lines along y): the 2-D counterpart of :func:`volume_matched_cap`.
+
+    The circle fitted (Kåsa, in the x–z plane) to the free-surface centres that the wall does
+    not cut (z_i − z_w > r_i), its radius R_s the one for which the segment above the wall
+    has the ridge's cross-section area (Σ V_i / L_y, :func:`segment_area`). A ridge's contact
+    lines keep their length whatever the angle, so a line tension τ that does not depend on
+    the angle cannot move its angle, while it moves a drop's by cos θ_app − cos θ = −τ/(γ a)
+    (a the base radius): benchmarks/sessile_ridge.py.
+
+    Returns angle θ = arccos(−d/R_s) [rad], radius R_s, centre_height d [m]. ValueError when
+    fewer than 3 such particles do not determine a circle.
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    r = np.asarray(radii, dtype=np.float64)
+    pick = (np.asarray(free_surface) > 0) & (p[:, 2] - wall_z > r)
+    q = p[pick][:, [0, 2]]
+    if len(q) < 3:
+        raise ValueError(f"free-surface particles clear of the wall: {len(q)}, need >= 3")
+    fit = _kasa(q)
+    if fit is None:
+        raise ValueError("points: they lie on one line, no circle is determined")
+    d = float(fit[0][1]) - wall_z
+    rs = _matching_radius(segment_area, d, area, fit[1])
+    return {"angle": math.acos(min(1.0, max(-1.0, -d / rs))), "radius": rs, "centre_height": d}
 
 
 def cap_height(positions, radii, wall_z: float, free_surface=None) -> float:

@@ -15,17 +15,22 @@ the exact geometry, not on particle centres:
   carry the contact-line zone through a (the wetted discs end short of where the macroscopic
   cap meets the wall) and θ_Ha the bumps of the top balls through H: on lattice-filled caps
   of known macroscopic angle θ_Va is 6 … 9° too large at 40° and 3° at 90° (R/Δx = 8 … 12),
-  the macroscopic cap within 0.9°.
+  the macroscopic cap within 0.9°;
+* area excess k = A_LA/(2π R_s H): the union's liquid–air area over the smooth cap's. The
+  energy γ c A_LA then carries γ c k per unit area of the smooth surface, while the wetted
+  discs are flat (their energy per unit base area is exactly γ cos θ), so Young's balance of
+  the discrete energy gives cos θ_Y = cos θ / (c k) (:func:`young_angle`).
 """
 
 import math
 
 import numpy as np
 
-from fvpm.cases.wall_analysis import volume_matched_cap
+from fvpm.cases.wall_analysis import cap_surface_area, volume_matched_cap
 from fvpm.constants import PLOT_UNIFORM_PRESSURE_SPAN
 
-__all__ = ["drop_on_wall", "cap_angle_from_volume", "slice_picture", "CAP_METHOD"]
+__all__ = ["drop_on_wall", "cap_angle_from_volume", "young_angle", "slice_picture",
+           "CAP_METHOD"]
 
 #: how the cases' contact angle, height and base radius are measured (summary.json)
 CAP_METHOD = ("macroscopic spherical cap: sphere fitted to the centres of the free-surface "
@@ -51,10 +56,20 @@ def cap_angle_from_volume(volume: float, base_radius: float) -> float:
     return 0.5 * (lo + hi)
 
 
+def young_angle(angle: float, tension_factor: float) -> float:
+    """θ_Y [rad] of Young's balance c k cos θ_Y = cos θ: the contact angle at which the discrete
+    energy γ(c A_LA − cos θ A_LS) is stationary against moving a straight contact line when
+    its liquid–air part carries γ c k per unit smooth area (tension_factor = c k: eq 29's
+    factor c, or 1, times the area excess k). NaN when |cos θ| > c k (no such angle)."""
+    cos_y = math.cos(angle) / tension_factor
+    return math.acos(cos_y) if -1.0 <= cos_y <= 1.0 else math.nan
+
+
 def drop_on_wall(state, ev) -> dict:
     """Shape of a drop on wall 0 (module docstring): t, volume, wetted area, the macroscopic
     cap's angle [deg], height and base radius (NaN where its fit is undetermined: fewer than
-    four free-surface balls clear of the wall), wetted radius √(A_LS/π), top of the union,
+    four free-surface balls clear of the wall), the area excess k = A_LA / (2π R_s H) of the
+    union's liquid–air area over that cap's, wetted radius √(A_LS/π), top of the union,
     the angles θ_Va and θ_Ha [deg], mean and largest speed."""
     g = ev.geometry
     volume = float(g.volume.sum())
@@ -65,11 +80,15 @@ def drop_on_wall(state, ev) -> dict:
     speed = np.linalg.norm(state.velocity, axis=1)
     try:
         cap = volume_matched_cap(state.positions, state.radii, g.exposed_area, volume, 0.0)
+        excess = float(g.exposed_area.sum()) / cap_surface_area(cap["radius"],
+                                                                cap["centre_height"])
     except ValueError:
         cap = {"angle": math.nan, "height": math.nan, "base_radius": math.nan}
+        excess = math.nan
     return {"t": state.t, "volume": volume, "wetted_area": wetted,
             "angle_cap_deg": math.degrees(cap["angle"]), "cap_height": cap["height"],
-            "cap_base_radius": cap["base_radius"], "base_radius": a, "height": height,
+            "cap_base_radius": cap["base_radius"], "area_excess": excess, "base_radius": a,
+            "height": height,
             "angle_volume_deg": math.degrees(cap_angle_from_volume(volume, a)) if a > 0 else 180.0,
             "angle_height_deg": math.degrees(2.0 * math.atan2(height, a)),
             "mean_speed": float(speed.mean()), "max_speed": float(speed.max())}
