@@ -200,6 +200,10 @@ def test_sessile_contact_angles_ordered_and_near(sessile_runs):
         if r["contact_angle_deg"] == 90:
             assert abs(r["contact_angle_error_deg"]) < 2.0
             assert abs(r["height_error"]) < 0.02 and abs(r["base_radius_error"]) < 0.02
+        if r["contact_angle_deg"] == 140:
+            # the bias at 140° is Young's balance of the discrete energy, c k cos θ_Y = cos θ
+            # (README, walls section): measured 150.33° against θ_Y = 150.44° (c k = 0.881)
+            assert abs(r["measured_contact_angle_deg"] - r["young_angle_deg"]) < 1.0
 
 
 def test_dam_break_front(tmp_path):
