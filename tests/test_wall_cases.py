@@ -13,7 +13,7 @@ import pytest
 from fvpm.cases import load_case_config, run_case
 from fvpm.cases.sessile_drop import floor, initial_drop
 from fvpm.cases.wall_analysis import spherical_cap, volume_matched_cap
-from fvpm.cases.wall_drops import cap_angle_from_volume, young_angle
+from fvpm.cases.wall_drops import cap_angle_from_volume, tension_factor, young_angle
 from fvpm.geometry import compute_geometry
 from fvpm.particles import Ball, fill_lattice
 
@@ -81,6 +81,10 @@ def test_young_angle():
     assert 0.879 * math.cos(th) == pytest.approx(math.cos(math.radians(140.0)), rel=1e-14)
     assert math.degrees(th) > 150.0
     assert math.isnan(young_angle(math.radians(20.0), 0.9))
+    # c k: eq 29's factor 1 − 1/η², η = 2r/d_ref, times k; k alone without the factor
+    assert tension_factor("paper", 1.2e-4, 1e-4, 1.07) == pytest.approx(
+        (1.0 - 1.0 / 2.4 ** 2) * 1.07, rel=1e-15)
+    assert tension_factor("none", 1.2e-4, 1e-4, 1.07) == 1.07
 
 
 def test_sessile_cap_start_is_the_cap_of_each_angle():
@@ -145,6 +149,8 @@ def test_drop_impact_short(tmp_path):
     assert 0.0 < res["impact_time_s"] < 1e-3 and res["contact_angle_deg"] == 40.0
     assert (tmp_path / "impact_early.png").exists() and (tmp_path / "drop_shape.csv").exists()
     assert (tmp_path / "impact_final.png").exists()
+    # the lattice ball just after impact: measured k = 1.18, θ_Y = 38.3°
+    assert 1.0 < res["final_area_excess"] < 1.4 and np.isfinite(res["final_young_angle_deg"])
 
 
 def test_dam_break_short(tmp_path):

@@ -14,7 +14,8 @@ the paper's (slice coloured by pressure, arrows of −γ∂A_LA/∂x and of the 
 drop_shape.csv (every step: volume, wetted area, base radius, height, contact
 angles; :mod:`fvpm.cases.wall_drops`) and, in summary.json, the final contact angle, spread
 (base) radius and height against the spherical cap of the drop's volume, averaged over the
-last `average_window` of the run. At 100 ms the drop need not have come to rest (the
+last `average_window` of the run, with the area excess and Young's angle of the discrete
+energy (as in `sessile-drop`). At 100 ms the drop need not have come to rest (the
 viscous time R²/ν is 1.4 s): the mean speed is reported with it.
 """
 
@@ -26,7 +27,8 @@ import numpy as np
 
 from fvpm.cases.common import StepRecorder, conservation_results, run_with_output
 from fvpm.cases.wall_analysis import spherical_cap
-from fvpm.cases.wall_drops import CAP_METHOD, drop_on_wall, slice_picture
+from fvpm.cases.wall_drops import (CAP_METHOD, drop_on_wall, slice_picture, tension_factor,
+                                   young_angle)
 from fvpm.domain import Domain
 from fvpm.particles import lattice_ball
 from fvpm.solver import fluid_state
@@ -93,6 +95,8 @@ def run(config, out_dir: Path) -> dict:
         late = [m for m in recorder.rows if m["t"] >= t_avg] or [drop_on_wall(final, ev)]
         mean = {k: float(np.mean([x[k] for x in late])) for k in late[0]}
         _, h_ref, a_ref = spherical_cap(mean["volume"], math.radians(angle))
+        ck = tension_factor(config.numerics.surface_tension_correction,
+                            float(state.radii[0]), dx, mean["area_excess"])
         impact = impact_time()
         res = {"contact_angle_deg": angle, "particles": len(state.radii),
                "resolution_R_dx": config.param("resolution"),
@@ -102,6 +106,8 @@ def run(config, out_dir: Path) -> dict:
                "contact_angle_method": CAP_METHOD,
                "final_contact_angle_from_wetted_area_deg": mean["angle_volume_deg"],
                "final_contact_angle_from_height_deg": mean["angle_height_deg"],
+               "final_area_excess": mean["area_excess"],
+               "final_young_angle_deg": math.degrees(young_angle(math.radians(angle), ck)),
                "spread_radius_m": mean["base_radius"], "spread_radius_reference_m": a_ref,
                "height_m": mean["height"], "height_reference_m": h_ref,
                "mean_speed_m_s": mean["mean_speed"]}

@@ -29,12 +29,11 @@ import numpy as np
 
 from fvpm.cases.common import StepRecorder, conservation_results, rewrite_summary, run_with_output
 from fvpm.cases.wall_analysis import spherical_cap
-from fvpm.cases.wall_drops import CAP_METHOD, drop_on_wall, slice_picture, young_angle
+from fvpm.cases.wall_drops import (CAP_METHOD, drop_on_wall, slice_picture, tension_factor,
+                                   young_angle)
 from fvpm.domain import Domain
-from fvpm.options import PAPER
 from fvpm.particles import Ball, fill_lattice, lattice_ball
 from fvpm.solver import fluid_state
-from fvpm.surface_tension import correction_factor
 
 NAME = "sessile-drop"
 DESCRIPTION = "drop relaxing on a wall without gravity: contact angle, height, base radius"
@@ -104,10 +103,8 @@ def _one(config, out_dir, angle, name):
         late = [m for m in recorder.rows if m["t"] >= t_avg] or [drop_on_wall(final, ev)]
         mean = {k: float(np.mean([x[k] for x in late])) for k in late[0]}
         _, h_ref, a_ref = spherical_cap(mean["volume"], math.radians(angle))
-        # the liquid–air energy per unit smooth area over γ: eq 29's c (or 1) times the excess
-        c = (float(correction_factor(np.zeros(1, int), np.zeros(1, int), radii[:1], dx)[0])
-             if config.numerics.surface_tension_correction == PAPER else 1.0)
-        ck = c * mean["area_excess"]
+        ck = tension_factor(config.numerics.surface_tension_correction, float(radii[0]), dx,
+                            mean["area_excess"])
         res = {"contact_angle_deg": angle, "particles": len(radii), "resolution_R_dx":
                config.param("resolution"),
                "measured_contact_angle_deg": mean["angle_cap_deg"],

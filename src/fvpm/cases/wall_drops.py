@@ -28,9 +28,11 @@ import numpy as np
 
 from fvpm.cases.wall_analysis import cap_surface_area, volume_matched_cap
 from fvpm.constants import PLOT_UNIFORM_PRESSURE_SPAN
+from fvpm.options import PAPER
+from fvpm.surface_tension import correction_factor
 
-__all__ = ["drop_on_wall", "cap_angle_from_volume", "young_angle", "slice_picture",
-           "CAP_METHOD"]
+__all__ = ["drop_on_wall", "cap_angle_from_volume", "young_angle", "tension_factor",
+           "slice_picture", "CAP_METHOD"]
 
 #: how the cases' contact angle, height and base radius are measured (summary.json)
 CAP_METHOD = ("macroscopic spherical cap: sphere fitted to the centres of the free-surface "
@@ -63,6 +65,18 @@ def young_angle(angle: float, tension_factor: float) -> float:
     factor c, or 1, times the area excess k). NaN when |cos θ| > c k (no such angle)."""
     cos_y = math.cos(angle) / tension_factor
     return math.acos(cos_y) if -1.0 <= cos_y <= 1.0 else math.nan
+
+
+def tension_factor(energy: str, radius: float, reference_spacing: float,
+                   area_excess: float) -> float:
+    """c k [-]: the liquid–air energy per unit smooth area over γ, for the surface energy
+    ``energy`` (numerics.surface_tension_correction; c = eq 29's factor for balls of radius r
+    [m] at the spacing d_ref [m], or 1 for "none") and the area excess k."""
+    if energy != PAPER:
+        return area_excess
+    one = np.zeros(1, dtype=np.int64)
+    c = float(correction_factor(one, one, np.array([radius]), reference_spacing)[0])
+    return c * area_excess
 
 
 def drop_on_wall(state, ev) -> dict:
