@@ -58,12 +58,12 @@ def cap_angle_from_volume(volume: float, base_radius: float) -> float:
     return 0.5 * (lo + hi)
 
 
-def young_angle(angle: float, tension_factor: float) -> float:
+def young_angle(angle: float, factor: float) -> float:
     """θ_Y [rad] of Young's balance c k cos θ_Y = cos θ: the contact angle at which the discrete
     energy γ(c A_LA − cos θ A_LS) is stationary against moving a straight contact line when
-    its liquid–air part carries γ c k per unit smooth area (tension_factor = c k: eq 29's
-    factor c, or 1, times the area excess k). NaN when |cos θ| > c k (no such angle)."""
-    cos_y = math.cos(angle) / tension_factor
+    its liquid–air part carries γ c k per unit smooth area (factor = c k, from
+    :func:`tension_factor`). NaN when |cos θ| > c k (no such angle)."""
+    cos_y = math.cos(angle) / factor
     return math.acos(cos_y) if -1.0 <= cos_y <= 1.0 else math.nan
 
 
