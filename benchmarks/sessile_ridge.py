@@ -41,12 +41,11 @@ import numpy as np
 from fvpm.cases import load_case_config
 from fvpm.cases.common import StepRecorder, run_with_output
 from fvpm.cases.wall_analysis import volume_matched_segment
-from fvpm.cases.wall_drops import young_angle
+from fvpm.cases.wall_drops import tension_factor, young_angle
 from fvpm.domain import Domain
 from fvpm.geometry import compute_geometry
 from fvpm.options import PAPER, SURFACE_ENERGIES
 from fvpm.solver import fluid_state
-from fvpm.surface_tension import correction_factor
 
 RADIUS = 1.0e-3     # m, the half-cylinder's radius (the sessile drop's R)
 RATIO = 1.2         # r/Δx
@@ -103,8 +102,6 @@ def run_ridge(resolution, cells, angle_deg, args):
     domain = floor(dx, cells, angle_deg)
     state = fluid_state(pos, radii, config.fluid.density, np.zeros_like(pos), domain)
     length = cells * dx
-    c = (float(correction_factor(np.zeros(1, int), np.zeros(1, int), radii[:1], dx)[0])
-         if args.correction == PAPER else 1.0)
     out = Path(args.out) / f"R{resolution}_theta{angle_deg}_{args.correction}"
     steps = [0]
 
@@ -123,7 +120,8 @@ def run_ridge(resolution, cells, angle_deg, args):
         late = ang[t >= 2.0 / 3.0 * args.t_end]
         middle = ang[(t >= 1.0 / 3.0 * args.t_end) & (t < 2.0 / 3.0 * args.t_end)]
         excess = np.array([m["area_excess"] for m in recorder.rows])
-        ck = c * float(excess[t >= 2.0 / 3.0 * args.t_end].mean())
+        ck = tension_factor(args.correction, float(radii[0]), dx,
+                            float(excess[t >= 2.0 / 3.0 * args.t_end].mean()))
         return {"angle_deg": float(late.mean()), "angle_min_deg": float(late.min()),
                 "angle_max_deg": float(late.max()),
                 "drift_deg": float(late.mean() - middle.mean()),
