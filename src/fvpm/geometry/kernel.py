@@ -4,7 +4,7 @@ import numpy as np
 from numba import njit, prange
 
 from fvpm.domain.periodic import min_image
-from fvpm.geometry.sphere import SORT_BINS, STATUS_OK, partition_sphere
+from fvpm.geometry.sphere import CROSS_BLOCK, N_CE, N_CF, SORT_BINS, STATUS_OK, partition_sphere
 
 __all__ = ["all_spheres", "assemble"]
 
@@ -51,9 +51,13 @@ def all_spheres(centres, radii, box, wall_points, wall_normals, start, index, km
         key = np.empty(e)
         order = np.empty(e, np.int64)
         bucket = np.empty(SORT_BINS + 1, np.int64)
-        trig = np.empty((e + 1, 4))
+        trig = np.empty((9, e + 1))
         pref = np.empty((e + 1, 4))
         acc = np.empty((k, 7))
+        slow = np.empty(k, np.int64)
+        cross_i = np.empty((2, CROSS_BLOCK), np.int64)
+        cross_f = np.empty((N_CF, CROSS_BLOCK))
+        cross_e = np.empty((N_CE, CROSS_BLOCK))
         arc_rec = np.empty((1, 3), np.int64)
         arc_val = np.empty((1, 6))
         for i in range(ch * n // n_chunks, (ch + 1) * n // n_chunks):
@@ -61,7 +65,7 @@ def all_spheres(centres, radii, box, wall_points, wall_normals, start, index, km
                 i, centres, radii, box, wall_points, wall_normals, start, index, poles, kind,
                 slot_circ, circ_slot, frame, inside,
                 in_n, ev, ev_q, ev_n, pos_in, pos_out, key, order, bucket, trig, pref, acc,
-                False, arc_rec, arc_val)
+                slow, cross_i, cross_f, cross_e, False, arc_rec, arc_val)
             status[i] = st
             margin[i] = mg
             if st != STATUS_OK:

@@ -101,6 +101,10 @@ class Workspace:
     ev_q[c, e]: +(q+1) where C_c enters cap q, −(q+1) where it leaves it (entry, exit pairs).
     inside[c]:  the circles q with C_c entirely inside cap q (in_n[c] of them).
     pos_in/pos_out[c, q]: sorted position of the entry/exit event of q on C_c.
+    trig[:, a]: for the a-th event of the circle being summed, in angular order: t (0), sin t (1),
+                cos t (2), pole angle (3); for the arc from event a to a+1: Δt (4),
+                ½ ∫ x × dx (5–7), ∫ ω (8). Rows, not columns, so that the loops over events
+                are contiguous and vectorise.
     """
 
     def __init__(self, kmax: int, record_arcs: bool = False, n_walls: int = 0):
@@ -120,9 +124,13 @@ class Workspace:
         self.key = np.empty(e, np.float64)
         self.order = np.empty(e, np.int64)
         self.bucket = np.empty(SORT_BINS + 1, np.int64)
-        self.trig = np.empty((e + 1, 4), np.float64)   # t, sin, cos, pole angle
+        self.trig = np.empty((9, e + 1), np.float64)
         self.pref = np.empty((e + 1, 4), np.float64)
         self.acc = np.empty((k, 7), np.float64)
+        self.slow = np.empty(k, np.int64)
+        self.cross_i = np.empty((2, CROSS_BLOCK), np.int64)
+        self.cross_f = np.empty((N_CF, CROSS_BLOCK), np.float64)
+        self.cross_e = np.empty((N_CE, CROSS_BLOCK), np.float64)
         n_arcs = k * e if record_arcs else 1
         self.arc_rec = np.empty((n_arcs, 3), np.int64)
         self.arc_val = np.empty((n_arcs, 6), np.float64)
@@ -131,7 +139,9 @@ class Workspace:
     def arrays(self):
         return (self.kind, self.slot_circ, self.circ_slot, self.frame, self.inside, self.in_n,
                 self.ev, self.ev_q, self.ev_n, self.pos_in, self.pos_out, self.key, self.order, self.bucket,
-                self.trig, self.pref, self.acc, self.record, self.arc_rec, self.arc_val)
+                self.trig, self.pref, self.acc, self.slow, self.cross_i, self.cross_f, self.cross_e,
+                self.record,
+                self.arc_rec, self.arc_val)
 
 
 @njit(cache=True)
@@ -301,10 +311,25 @@ def _angle_on(x, y, z, ux, uy, uz, ax, ay, az, bx, by, bz, h):
     return _wrap_angle(atan2(yb, ya)), ya * nrm, yb * nrm
 
 
-@njit(cache=True, inline='always')
-def _crossing_events(sq, g, ux, uy, uz, ax, ay, az, bx, by, bz, h, rho,
-                     vx, vy, vz, vax, vay, vaz, vbx, vby, vbz, hv):
-    """Entry/exit events of a crossing pair on both circles, from ONE pair of crossing points.
+#: Rows of Workspace.cross_f, one column per crossing pair: frame columns 0–10 of the primary
+#: circle p (u, a, b, h, ρ; see Workspace), columns 0–9 of the other circle o (v, va, vb, hv),
+#: and sq, g of :func:`_circle_pair` on circle p.
+CF_P = 0
+CF_O = 11
+CF_SQ = 21
+CF_G = 22
+N_CF = 23
+#: Rows of Workspace.cross_e: (t, cos t, sin t) of the entry into cap o (0–2) and the exit from
+#: it (3–5) on circle p, of the entry into cap p (6–8) and the exit (9–11) on circle o; rows
+#: 12–17 hold the two crossing points (x, y, z of the exit from cap o, then of the entry).
+N_CE = 18
+#: Crossing pairs computed together (see _flush_crossings).
+CROSS_BLOCK = 64
+
+
+@njit(cache=True, error_model='numpy')
+def _crossing_events(cf, ce, n):
+    """Entry/exit events of n crossing pairs on both circles, from ONE pair of crossing points.
 
     Circle p (the primary, the smaller one) has axis u, basis (a, b), height h, radius ρ; the
     other circle o has axis v, basis (va, vb), height hv. On circle p the interval inside cap o
@@ -316,30 +341,80 @@ def _crossing_events(sq, g, ux, uy, uz, ax, ay, az, bx, by, bz, h, rho,
     closure of the faces. Where C_p enters cap o, C_o leaves cap p (two positively oriented
     boundaries cross in opposite senses), so X_out is the entry and X_in the exit on circle o.
 
-    Returns (t, cos t, sin t) of: the entry into cap o and the exit from it on circle p, then
-    the entry into cap p and the exit from it on circle o. Scalars in and out: array arguments
-    would cost atomic reference-count updates per crossing pair.
+    cf: (N_CF, ≥ n) inputs, ce: (N_CE, ≥ n) results (rows CF_*, and the comment on N_CE).
+    Why three loops over the pairs instead of one: each is straight-line code on rows
+    (polynomial atan2, selects), which LLVM vectorises (8 pairs per instruction with AVX-512),
+    but only while its loads × stores stay within LLVM's limit of runtime alias checks (128);
+    the single loop (23 input and 12 output rows) ran scalar, at 3.6× the time. The division
+    by zero check of numba's default error model would also keep them scalar; no division
+    here can be by zero (sq² + g² > 0 and qa² + qb² > 0 for crossing circles).
     """
-    qa = vx * ax + vy * ay + vz * az
-    qb = vx * bx + vy * by + vz * bz
-    nq = 1.0 / math.sqrt(qa * qa + qb * qb)   # sqrt, not hypot: no overflow possible, faster
-    ct, st = qa * nq, qb * nq
-    nf = 1.0 / math.sqrt(sq * sq + g * g)
-    cf, sf = g * nf, sq * nf
-    tq = atan2(qb, qa)      # polynomial atan2 of fvpm.geometry.fastmath (≤ 2 ulp)
-    phi = atan2(sq, g)
-    c_in, s_in = ct * cf + st * sf, st * cf - ct * sf
-    c_out, s_out = ct * cf - st * sf, st * cf + ct * sf
-    t_a, c_a, s_a = _angle_on(h * ux + rho * (c_out * ax + s_out * bx),
-                              h * uy + rho * (c_out * ay + s_out * by),
-                              h * uz + rho * (c_out * az + s_out * bz),
-                              vx, vy, vz, vax, vay, vaz, vbx, vby, vbz, hv)
-    t_b, c_b, s_b = _angle_on(h * ux + rho * (c_in * ax + s_in * bx),
-                              h * uy + rho * (c_in * ay + s_in * by),
-                              h * uz + rho * (c_in * az + s_in * bz),
-                              vx, vy, vz, vax, vay, vaz, vbx, vby, vbz, hv)
-    return (_wrap_angle(tq - phi), c_in, s_in, _wrap_angle(tq + phi), c_out, s_out,
-            t_a, c_a, s_a, t_b, c_b, s_b)
+    # on circle p: centre angle t_o and half-width φ of the interval inside cap o
+    for x in range(n):
+        vx, vy, vz = cf[CF_O, x], cf[CF_O + 1, x], cf[CF_O + 2, x]
+        qa = vx * cf[CF_P + 3, x] + vy * cf[CF_P + 4, x] + vz * cf[CF_P + 5, x]
+        qb = vx * cf[CF_P + 6, x] + vy * cf[CF_P + 7, x] + vz * cf[CF_P + 8, x]
+        nq = 1.0 / math.sqrt(qa * qa + qb * qb)   # sqrt, not hypot: no overflow possible
+        ct, st = qa * nq, qb * nq
+        sq = cf[CF_SQ, x]
+        g = cf[CF_G, x]
+        nf = 1.0 / math.sqrt(sq * sq + g * g)
+        cs, ss = g * nf, sq * nf
+        tq = atan2(qb, qa)      # polynomial atan2 of fvpm.geometry.fastmath (≤ 2 ulp)
+        phi = atan2(sq, g)
+        ce[0, x] = _wrap_angle(tq - phi)
+        ce[1, x] = ct * cs + st * ss
+        ce[2, x] = st * cs - ct * ss
+        ce[3, x] = _wrap_angle(tq + phi)
+        ce[4, x] = ct * cs - st * ss
+        ce[5, x] = st * cs + ct * ss
+    # the two crossing points, on circle p
+    for x in range(n):
+        h = cf[CF_P + 9, x]
+        rho = cf[CF_P + 10, x]
+        c_in, s_in, c_out, s_out = ce[1, x], ce[2, x], ce[4, x], ce[5, x]
+        for d in range(3):
+            hu = h * cf[CF_P + d, x]
+            ce[12 + d, x] = hu + rho * (c_out * cf[CF_P + 3 + d, x] + s_out * cf[CF_P + 6 + d, x])
+            ce[15 + d, x] = hu + rho * (c_in * cf[CF_P + 3 + d, x] + s_in * cf[CF_P + 6 + d, x])
+    # their angles on circle o
+    for x in range(n):
+        vx, vy, vz = cf[CF_O, x], cf[CF_O + 1, x], cf[CF_O + 2, x]
+        vax, vay, vaz = cf[CF_O + 3, x], cf[CF_O + 4, x], cf[CF_O + 5, x]
+        vbx, vby, vbz = cf[CF_O + 6, x], cf[CF_O + 7, x], cf[CF_O + 8, x]
+        hv = cf[CF_O + 9, x]
+        ce[6, x], ce[7, x], ce[8, x] = _angle_on(ce[12, x], ce[13, x], ce[14, x], vx, vy, vz,
+                                                 vax, vay, vaz, vbx, vby, vbz, hv)
+        ce[9, x], ce[10, x], ce[11, x] = _angle_on(ce[15, x], ce[16, x], ce[17, x], vx, vy, vz,
+                                                   vax, vay, vaz, vbx, vby, vbz, hv)
+
+
+@njit(cache=True)
+def _flush_crossings(n_cross, cross_i, cross_f, cross_e, ev, ev_q, ev_n):
+    """Events of the n_cross crossing pairs listed in cross_i, cross_f, appended to both circles.
+
+    The pairs come in blocks of at most CROSS_BLOCK (in the order they were found, so the
+    event order on each circle, which breaks ties of the sort, is that of the pairs): the rows
+    of one block stay in the L1 cache, and :func:`_crossing_events` runs on them vectorised.
+    """
+    _crossing_events(cross_f, cross_e, n_cross)
+    for x in range(n_cross):
+        p = cross_i[0, x]
+        o = cross_i[1, x]
+        n = ev_n[p]
+        ev[p, n, 0], ev[p, n, 1], ev[p, n, 2] = cross_e[0, x], cross_e[1, x], cross_e[2, x]
+        ev[p, n + 1, 0], ev[p, n + 1, 1], ev[p, n + 1, 2] = (cross_e[3, x], cross_e[4, x],
+                                                             cross_e[5, x])
+        ev_q[p, n] = o + 1
+        ev_q[p, n + 1] = -(o + 1)
+        ev_n[p] = n + 2
+        n = ev_n[o]
+        ev[o, n, 0], ev[o, n, 1], ev[o, n, 2] = cross_e[6, x], cross_e[7, x], cross_e[8, x]
+        ev[o, n + 1, 0], ev[o, n + 1, 1], ev[o, n + 1, 2] = (cross_e[9, x], cross_e[10, x],
+                                                             cross_e[11, x])
+        ev_q[o, n] = p + 1
+        ev_q[o, n + 1] = -(p + 1)
+        ev_n[o] = n + 2
 
 
 @njit(cache=True, inline='always')
@@ -379,8 +454,8 @@ def _sort_events(ev, c, ne, key, order, bucket):
 @njit(cache=True)
 def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, index, poles,
                      kind, slot_circ, circ_slot, frame, inside, in_n, ev, ev_q, ev_n,
-                     pos_in, pos_out, key, order, bucket, trig, pref, acc,
-                     record, arc_rec, arc_val):
+                     pos_in, pos_out, key, order, bucket, trig, pref, acc, slow, cross_i,
+                     cross_f, cross_e, record, arc_rec, arc_val):
     """Face sums of sphere i (see module docstring).
 
     box: (3,) periods (0 = not periodic); displacements are minimum-image ones.
@@ -465,50 +540,54 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
                 n_pole += 1
     # 3. circle crossings (paper §III.A step 2): events on both circles of each crossing pair
     r2 = r * r
+    n_cross = 0
     for c in range(nc):
         # scalars, not row views: a view costs an atomic incref/decref pair per pair (c, q)
         ucx, ucy, ucz, hc, rc = frame[c, 0], frame[c, 1], frame[c, 2], frame[c, 9], frame[c, 10]
+        # fast path, without branches (its outcomes are random, mispredicted branches cost
+        # more than the stores): circles clearly outside the crossing band
+        # cos(α_c+α_q) < cu < cos(α_c−α_q) only record which one lies inside the other's cap
+        # (always stored, counted where true); the others are listed for the slow path
+        n_slow = 0
+        nic = in_n[c]
         for q in range(c + 1, nc):
+            cu = ucx * frame[q, 0] + ucy * frame[q, 1] + ucz * frame[q, 2]
+            hq = frame[q, 9]
+            hh = hc * hq
+            rr = rc * frame[q, 10]
+            far = ((abs(cu) < 1.0 - CROSSING_BAND)
+                   & ((cu * r2 < hh - rr - CROSSING_BAND * r2)
+                      | (cu * r2 > hh + rr + CROSSING_BAND * r2)))
+            inside[c, nic] = q
+            nic += 1 if far & (hq - cu * hc < 0.0) else 0
+            niq = in_n[q]
+            inside[q, niq] = c
+            in_n[q] = niq + (1 if far & (hc - cu * hq < 0.0) else 0)
+            slow[n_slow] = q
+            n_slow += 0 if far else 1
+        in_n[c] = nic
+        for e in range(n_slow):
+            q = slow[e]
             uqx, uqy, uqz, hq, rq = (frame[q, 0], frame[q, 1], frame[q, 2], frame[q, 9],
                                      frame[q, 10])
-            cu = ucx * uqx + ucy * uqy + ucz * uqz
-            hh = hc * hq
-            rr = rc * rq
-            # fast path: clearly outside the crossing band cos(α_c+α_q) < cu < cos(α_c−α_q)
-            if (abs(cu) < 1.0 - CROSSING_BAND
-                    and (cu * r2 < hh - rr - CROSSING_BAND * r2
-                         or cu * r2 > hh + rr + CROSSING_BAND * r2)):
-                if hq - cu * hc < 0.0:
-                    inside[c, in_n[c]] = q
-                    in_n[c] += 1
-                if hc - cu * hq < 0.0:
-                    inside[q, in_n[q]] = c
-                    in_n[q] += 1
-                continue
             rel, g_cq, g_qc, sq, sn = _circle_pair(r, ucx, ucy, ucz, hc, rc, uqx, uqy, uqz, hq, rq)
             if rel == 1:     # cut both circles at the same two points (smaller one first)
                 if rc <= rq:
                     p, o, gp = c, q, g_cq
                 else:
                     p, o, gp = q, c, g_qc
-                (t0, c0, s0_, t1, c1, s1, t2, c2, s2, t3, c3, s3) = _crossing_events(
-                    sq, gp, frame[p, 0], frame[p, 1], frame[p, 2], frame[p, 3], frame[p, 4],
-                    frame[p, 5], frame[p, 6], frame[p, 7], frame[p, 8], frame[p, 9],
-                    frame[p, 10], frame[o, 0], frame[o, 1], frame[o, 2], frame[o, 3],
-                    frame[o, 4], frame[o, 5], frame[o, 6], frame[o, 7], frame[o, 8],
-                    frame[o, 9])
-                n = ev_n[p]
-                ev[p, n, 0], ev[p, n, 1], ev[p, n, 2] = t0, c0, s0_
-                ev[p, n + 1, 0], ev[p, n + 1, 1], ev[p, n + 1, 2] = t1, c1, s1
-                ev_q[p, n] = o + 1
-                ev_q[p, n + 1] = -(o + 1)
-                ev_n[p] = n + 2
-                n = ev_n[o]
-                ev[o, n, 0], ev[o, n, 1], ev[o, n, 2] = t2, c2, s2
-                ev[o, n + 1, 0], ev[o, n + 1, 1], ev[o, n + 1, 2] = t3, c3, s3
-                ev_q[o, n] = p + 1
-                ev_q[o, n + 1] = -(p + 1)
-                ev_n[o] = n + 2
+                cross_i[0, n_cross] = p
+                cross_i[1, n_cross] = o
+                for x in range(11):
+                    cross_f[CF_P + x, n_cross] = frame[p, x]
+                for x in range(10):
+                    cross_f[CF_O + x, n_cross] = frame[o, x]
+                cross_f[CF_SQ, n_cross] = sq
+                cross_f[CF_G, n_cross] = gp
+                n_cross += 1
+                if n_cross == CROSS_BLOCK:
+                    _flush_crossings(n_cross, cross_i, cross_f, cross_e, ev, ev_q, ev_n)
+                    n_cross = 0
             elif rel == 2:       # same circle, same side: the later cap is the smaller one
                 inside[q, in_n[q]] = c
                 in_n[q] += 1
@@ -520,6 +599,7 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
                     inside[q, in_n[q]] = c
                     in_n[q] += 1
             # rel == 3: same circle, complementary caps: neither contains the other's circle
+    _flush_crossings(n_cross, cross_i, cross_f, cross_e, ev, ev_q, ev_n)
     # 4. arcs of each circle (step 3) and their face sums (step 4, eq 16, 21)
     two_pi = 2.0 * math.pi
     self_area = 0.0
@@ -561,21 +641,31 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
         if ne == 0:
             n_seg = 1
             trig[0, 0] = 0.0
-            trig[0, 1] = 0.0
-            trig[0, 2] = 1.0
+            trig[1, 0] = 0.0
+            trig[2, 0] = 1.0
         else:
             n_seg = ne
             for a in range(ne):
                 o = order[a]
-                trig[a, 0] = ev[c, o, 0]
-                trig[a, 1] = ev[c, o, 2]
-                trig[a, 2] = ev[c, o, 1]
+                trig[0, a] = key[a]
+                trig[1, a] = ev[c, o, 2]
+                trig[2, a] = ev[c, o, 1]
+        # straight-line loops over rows of trig: LLVM vectorises them (polynomial atan2)
         for a in range(n_seg):
-            trig[a, 3] = pole_angle(trig[a, 2], trig[a, 1], ea, eb, dk)
-        trig[n_seg, 0] = trig[0, 0] + two_pi   # the last arc ends where the first starts
-        trig[n_seg, 1] = trig[0, 1]
-        trig[n_seg, 2] = trig[0, 2]
-        trig[n_seg, 3] = trig[0, 3]
+            trig[3, a] = pole_angle(trig[2, a], trig[1, a], ea, eb, dk)
+        trig[0, n_seg] = trig[0, 0] + two_pi   # the last arc ends where the first starts
+        trig[1, n_seg] = trig[1, 0]
+        trig[2, n_seg] = trig[2, 0]
+        trig[3, n_seg] = trig[3, 0]
+        for a in range(n_seg):
+            dt = trig[0, a + 1] - trig[0, a]
+            lx, ly, lz = arc_vector_area(h, rho, ux, uy, uz, ax, ay, az, bx, by, bz, dt,
+                                         trig[1, a], trig[2, a], trig[1, a + 1], trig[2, a + 1])
+            trig[4, a] = dt
+            trig[5, a] = lx
+            trig[6, a] = ly
+            trig[7, a] = lz
+            trig[8, a] = arc_pole_area(r, h, sg, dt, trig[3, a], trig[3, a + 1])
         pref[0, 0] = 0.0
         pref[0, 1] = 0.0
         pref[0, 2] = 0.0
@@ -608,10 +698,11 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
                         m -= 1
                         wo = w_m
                         w_m = weight(m)
-            dt = trig[a + 1, 0] - trig[a, 0]
-            lx, ly, lz = arc_vector_area(h, rho, ux, uy, uz, ax, ay, az, bx, by, bz, dt,
-                                         trig[a, 1], trig[a, 2], trig[a + 1, 1], trig[a + 1, 2])
-            om = arc_pole_area(r, h, sg, dt, trig[a, 3], trig[a + 1, 3])
+            dt = trig[4, a]
+            lx = trig[5, a]
+            ly = trig[6, a]
+            lz = trig[7, a]
+            om = trig[8, a]
             if mw == 0 and not on_wall:
                 # faces: inside cap c has coverage m+1, outside m
                 dw = wo - w_m
@@ -633,8 +724,8 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
                     # docs/method.md §6), (r_j τ̂_nj − r_i τ̂_ni)/d with τ̂_ni = ∫ (x_j − x) dt and
                     # τ̂_nj = ∫ (x_i − x) dt; with I = ∫ (x − x_i) dt this is
                     # ((r_i − r_j) I − r_i d Δt u)/d
-                    ds = trig[a + 1, 1] - trig[a, 1]
-                    dc = trig[a + 1, 2] - trig[a, 2]
+                    ds = trig[1, a + 1] - trig[1, a]
+                    dc = trig[2, a + 1] - trig[2, a]
                     cf = (r - rj) / dd
                     acc[sc, 4] += cf * (h * dt * ux + rho * (ds * ax - dc * bx)) - r * dt * ux
                     acc[sc, 5] += cf * (h * dt * uy + rho * (ds * ay - dc * by)) - r * dt * uy
@@ -663,8 +754,8 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
                 arc_rec[n_arcs, 0] = c
                 arc_rec[n_arcs, 1] = a
                 arc_rec[n_arcs, 2] = m if mw == 0 else -1
-                arc_val[n_arcs, 0] = trig[a, 0]
-                arc_val[n_arcs, 1] = trig[a + 1, 0]
+                arc_val[n_arcs, 0] = trig[0, a]
+                arc_val[n_arcs, 1] = trig[0, a + 1]
                 arc_val[n_arcs, 2] = lx
                 arc_val[n_arcs, 3] = ly
                 arc_val[n_arcs, 4] = lz
