@@ -4,7 +4,7 @@ import numpy as np
 from numba import njit, prange
 
 from fvpm.domain.periodic import min_image
-from fvpm.geometry.sphere import CROSS_BLOCK, N_CE, N_CF, SORT_BINS, STATUS_OK, partition_sphere
+from fvpm.geometry.sphere import CROSS_BLOCK, N_CE, N_CF, STATUS_OK, partition_sphere
 
 __all__ = ["all_spheres", "assemble"]
 
@@ -50,7 +50,8 @@ def all_spheres(centres, radii, box, wall_points, wall_normals, start, index, km
         pos_out = np.empty((k, k), np.int64)
         key = np.empty(e)
         order = np.empty(e, np.int64)
-        bucket = np.empty(SORT_BINS + 1, np.int64)
+        bucket = np.empty(2 * e + 1, np.int64)
+        bins = np.empty(e, np.int64)
         trig = np.empty((9, e + 1))
         pref = np.empty((e + 1, 4))
         acc = np.empty((k, 7))
@@ -64,7 +65,7 @@ def all_spheres(centres, radii, box, wall_points, wall_normals, start, index, km
             st, nc, na, sa, ea, ex, ey, ez, mg, wx, wy, wz = partition_sphere(
                 i, centres, radii, box, wall_points, wall_normals, start, index, poles, kind,
                 slot_circ, circ_slot, frame, inside,
-                in_n, ev, ev_q, ev_n, pos_in, pos_out, key, order, bucket, trig, pref, acc,
+                in_n, ev, ev_q, ev_n, pos_in, pos_out, key, order, bucket, bins, trig, pref, acc,
                 slow, cross_i, cross_f, cross_e, False, arc_rec, arc_val)
             status[i] = st
             margin[i] = mg

@@ -65,9 +65,6 @@ NONE = 0      # neighbour ball lies inside B_i: no effect on S_i
 CIRCLE = 1    # neighbour cuts S_i along a circle
 FULL = 2      # S_i lies inside the neighbour ball
 
-#: Angular bins of the event sort (see _sort_events).
-SORT_BINS = 64
-
 STATUS_OK = 0
 STATUS_DUPLICATE = 1   # two identical balls (same centre and radius): Γ is undefined
 STATUS_POLE = 2        # no reference point found far enough from every circle
@@ -123,7 +120,8 @@ class Workspace:
         self.pos_out = np.empty((k, k), np.int64)
         self.key = np.empty(e, np.float64)
         self.order = np.empty(e, np.int64)
-        self.bucket = np.empty(SORT_BINS + 1, np.int64)
+        self.bucket = np.empty(2 * e + 1, np.int64)
+        self.bins = np.empty(e, np.int64)
         self.trig = np.empty((9, e + 1), np.float64)
         self.pref = np.empty((e + 1, 4), np.float64)
         self.acc = np.empty((k, 7), np.float64)
@@ -139,6 +137,7 @@ class Workspace:
     def arrays(self):
         return (self.kind, self.slot_circ, self.circ_slot, self.frame, self.inside, self.in_n,
                 self.ev, self.ev_q, self.ev_n, self.pos_in, self.pos_out, self.key, self.order, self.bucket,
+                self.bins,
                 self.trig, self.pref, self.acc, self.slow, self.cross_i, self.cross_f, self.cross_e,
                 self.record,
                 self.arc_rec, self.arc_val)
@@ -418,43 +417,50 @@ def _flush_crossings(n_cross, cross_i, cross_f, cross_e, ev, ev_q, ev_n):
 
 
 @njit(cache=True, inline='always')
-def _sort_events(ev, c, ne, key, order, bucket):
+def _sort_events(ev, c, ne, key, order, bucket, bins):
     """order[0:ne] = events of circle c sorted by angle, key = their angles.
 
-    A counting sort into len(bucket) equal angular bins followed by an insertion sort, which then
-    only moves events within a bin: linear in the number of events rather than quadratic.
+    A counting sort into 2·ne equal angular bins (bucket needs 2·ne + 1 entries, bins ne)
+    followed by an insertion sort, which then only moves the few events that share a bin:
+    linear in the number of events rather than quadratic, and with few mispredicted branches
+    (with a fixed 64 bins, crowded circles spent most of the sort in the insertion sort).
     Ties keep their event order, so the result is deterministic.
     """
-    nb = bucket.shape[0] - 1
+    nb = 2 * ne
     scale = nb / (2.0 * math.pi)
     for b in range(nb + 1):
         bucket[b] = 0
     for e in range(ne):
         b = min(int(ev[c, e, 0] * scale), nb - 1)
+        bins[e] = b
         bucket[b + 1] += 1
-    for b in range(nb):
-        bucket[b + 1] += bucket[b]
+    total = 0
+    for b in range(nb + 1):
+        total += bucket[b]
+        bucket[b] = total
     for e in range(ne):
-        b = min(int(ev[c, e, 0] * scale), nb - 1)
-        order[bucket[b]] = e
-        key[bucket[b]] = ev[c, e, 0]
-        bucket[b] += 1
+        b = bins[e]
+        pos = bucket[b]
+        order[pos] = e
+        key[pos] = ev[c, e, 0]
+        bucket[b] = pos + 1
     for e in range(1, ne):
         tt = key[e]
-        o = order[e]
-        b = e - 1
-        while b >= 0 and key[b] > tt:
-            key[b + 1] = key[b]
-            order[b + 1] = order[b]
-            b -= 1
-        key[b + 1] = tt
-        order[b + 1] = o
+        if key[e - 1] > tt:
+            o = order[e]
+            b = e - 1
+            while b >= 0 and key[b] > tt:
+                key[b + 1] = key[b]
+                order[b + 1] = order[b]
+                b -= 1
+            key[b + 1] = tt
+            order[b + 1] = o
 
 
 @njit(cache=True)
 def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, index, poles,
                      kind, slot_circ, circ_slot, frame, inside, in_n, ev, ev_q, ev_n,
-                     pos_in, pos_out, key, order, bucket, trig, pref, acc, slow, cross_i,
+                     pos_in, pos_out, key, order, bucket, bins, trig, pref, acc, slow, cross_i,
                      cross_f, cross_e, record, arc_rec, arc_val):
     """Face sums of sphere i (see module docstring).
 
@@ -637,7 +643,7 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
                     mw += 1
                 else:
                     m += 1
-        _sort_events(ev, c, ne, key, order, bucket)
+        _sort_events(ev, c, ne, key, order, bucket, bins)
         if ne == 0:
             n_seg = 1
             trig[0, 0] = 0.0
