@@ -4,7 +4,8 @@ import numpy as np
 from numba import njit, prange
 
 from fvpm.domain.periodic import min_image
-from fvpm.geometry.sphere import CROSS_BLOCK, N_CE, N_CF, STATUS_OK, partition_sphere
+from fvpm.geometry.sphere import (CROSS_BLOCK, N_CE, N_CF, STATUS_OK, partition_sphere,
+                                  weight_table)
 
 __all__ = ["all_spheres", "assemble"]
 
@@ -57,6 +58,7 @@ def all_spheres(centres, radii, box, wall_points, wall_normals, start, index, km
         acc = np.empty((k, 7))
         slow = np.empty(k, np.int64)
         cross_i = np.empty((2, CROSS_BLOCK), np.int64)
+        weights = weight_table(k)
         cross_f = np.empty((N_CF, CROSS_BLOCK))
         cross_e = np.empty((N_CE, CROSS_BLOCK))
         arc_rec = np.empty((1, 3), np.int64)
@@ -66,7 +68,7 @@ def all_spheres(centres, radii, box, wall_points, wall_normals, start, index, km
                 i, centres, radii, box, wall_points, wall_normals, start, index, poles, kind,
                 slot_circ, circ_slot, frame, inside,
                 in_n, ev, ev_q, ev_n, pos_in, pos_out, key, order, bucket, bins, trig, pref, acc,
-                slow, cross_i, cross_f, cross_e, False, arc_rec, arc_val)
+                slow, cross_i, cross_f, cross_e, weights, False, arc_rec, arc_val)
             status[i] = st
             margin[i] = mg
             if st != STATUS_OK:

@@ -88,6 +88,15 @@ POLE_CANDIDATES.setflags(write=False)
 N_POLES_FIRST = 64
 
 
+@njit(cache=True)
+def weight_table(k):
+    """w(n) of :func:`fvpm.geometry.arcs.weight` for n = 0 … k + 1 (a sphere with k circles)."""
+    w = np.empty(k + 2)
+    for n in range(k + 2):
+        w[n] = weight(n)
+    return w
+
+
 class Workspace:
     """Scratch arrays for partitioning spheres with at most ``kmax`` neighbours.
 
@@ -129,6 +138,7 @@ class Workspace:
         self.cross_i = np.empty((2, CROSS_BLOCK), np.int64)
         self.cross_f = np.empty((N_CF, CROSS_BLOCK), np.float64)
         self.cross_e = np.empty((N_CE, CROSS_BLOCK), np.float64)
+        self.weights = weight_table(k)
         n_arcs = k * e if record_arcs else 1
         self.arc_rec = np.empty((n_arcs, 3), np.int64)
         self.arc_val = np.empty((n_arcs, 6), np.float64)
@@ -139,7 +149,7 @@ class Workspace:
                 self.ev, self.ev_q, self.ev_n, self.pos_in, self.pos_out, self.key, self.order, self.bucket,
                 self.bins,
                 self.trig, self.pref, self.acc, self.slow, self.cross_i, self.cross_f, self.cross_e,
-                self.record,
+                self.weights, self.record,
                 self.arc_rec, self.arc_val)
 
 
@@ -461,7 +471,7 @@ def _sort_events(ev, c, ne, key, order, bucket, bins):
 def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, index, poles,
                      kind, slot_circ, circ_slot, frame, inside, in_n, ev, ev_q, ev_n,
                      pos_in, pos_out, key, order, bucket, bins, trig, pref, acc, slow, cross_i,
-                     cross_f, cross_e, record, arc_rec, arc_val):
+                     cross_f, cross_e, weights, record, arc_rec, arc_val):
     """Face sums of sphere i (see module docstring).
 
     box: (3,) periods (0 = not periodic); displacements are minimum-image ones.
@@ -680,30 +690,24 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
         own1 = 0.0
         own2 = 0.0
         own3 = 0.0
-        # weights of the faces outside (coverage m) and inside (m + 1) cap c, updated as m
-        # steps by ±1: one new weight per event instead of three (six divisions) per arc
-        w_m = weight(m)
-        wo = weight(m + 1)
+        # weights of the faces outside (coverage m) and inside (m + 1) cap c, read from the
+        # table as m steps by ±1 (no division); the event loop has no branch on whether an
+        # event enters or leaves a cap (their order is random: mispredicted branches)
+        w_m = weights[m]
+        wo = weights[m + 1]
         for a in range(n_seg):
             if ne > 0:
                 qq = ev_q[c, order[a]]
-                q_wall = circ_slot[abs(qq) - 1] < 0
-                if qq > 0:
-                    pos_in[c, qq - 1] = a
-                    if q_wall:
-                        mw += 1
-                    else:
-                        m += 1
-                        w_m = wo
-                        wo = weight(m + 1)
-                else:
-                    pos_out[c, -qq - 1] = a
-                    if q_wall:
-                        mw -= 1
-                    else:
-                        m -= 1
-                        wo = w_m
-                        w_m = weight(m)
+                enter = qq > 0
+                q = abs(qq) - 1
+                pos_in[c, q] = a if enter else pos_in[c, q]
+                pos_out[c, q] = pos_out[c, q] if enter else a
+                step = 1 if enter else -1
+                q_wall = circ_slot[q] < 0
+                mw += step if q_wall else 0
+                m += 0 if q_wall else step
+                w_m = weights[m]
+                wo = weights[m + 1]
             dt = trig[4, a]
             lx = trig[5, a]
             ly = trig[6, a]
