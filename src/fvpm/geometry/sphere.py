@@ -261,17 +261,16 @@ def _circle_pair(r, ucx, ucy, ucz, hc, rc, uqx, uqy, uqz, hq, rq):
 def _best_pole(nc, uh, poles, best, bx, by, bz):
     """Improve (best, p̂) over the candidates: max over p̂ of min_c |p̂·u_c − h_c/r|.
 
-    uh[c] = (u_c, h_c/r), packed by :func:`_choose_pole`.
+    uh[:, c] = (u_c, h_c/r), packed by :func:`_choose_pole`. The first candidate with the
+    largest margin wins; the search stops at one with POLE_MARGIN_GOOD. The minimum over the
+    circles is taken in full, without an early exit: a straight-line reduction that
+    vectorises, faster than a loop that branches on every circle (the same choice).
     """
     for k in range(poles.shape[0]):
         px, py, pz = poles[k, 0], poles[k, 1], poles[k, 2]
         margin = 2.0
         for c in range(nc):
-            m = abs(px * uh[c, 0] + py * uh[c, 1] + pz * uh[c, 2] - uh[c, 3])
-            if m < margin:
-                margin = m
-                if margin <= best:
-                    break
+            margin = min(margin, abs(px * uh[0, c] + py * uh[1, c] + pz * uh[2, c] - uh[3, c]))
         if margin > best:
             best = margin
             bx, by, bz = px, py, pz
@@ -283,14 +282,14 @@ def _best_pole(nc, uh, poles, best, bx, by, bz):
 @njit(cache=True)
 def _choose_pole(nc, r, frame, poles, poles_dense):
     """Reference point p̂ far from every circle; the dense candidate set only where needed."""
-    # u_c and h_c/r packed once per sphere: the candidate loops (64 × nc) then read four
-    # contiguous doubles per circle and divide nothing (same values, same choice)
-    uh = np.empty((max(nc, 1), 4))
+    # u_c and h_c/r packed once per sphere, one row each: the candidate loops (64 × nc) then
+    # read contiguous doubles and divide nothing (same values, same choice)
+    uh = np.empty((4, max(nc, 1)))
     for c in range(nc):
-        uh[c, 0] = frame[c, 0]
-        uh[c, 1] = frame[c, 1]
-        uh[c, 2] = frame[c, 2]
-        uh[c, 3] = frame[c, 9] / r
+        uh[0, c] = frame[c, 0]
+        uh[1, c] = frame[c, 1]
+        uh[2, c] = frame[c, 2]
+        uh[3, c] = frame[c, 9] / r
     bx, by, bz, best = _best_pole(nc, uh, poles, -1.0, 0.0, 0.0, 1.0)
     if best < POLE_MARGIN_FALLBACK:
         bx, by, bz, best = _best_pole(nc, uh, poles_dense, best, bx, by, bz)
