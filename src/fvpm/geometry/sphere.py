@@ -111,6 +111,11 @@ class Workspace:
                 cos t (2), pole angle (3); for the arc from event a to a+1: Δt (4),
                 ½ ∫ x × dx (5–7), ∫ ω (8). Rows, not columns, so that the loops over events
                 are contiguous and vectorise.
+    bucket, bins: counting-sort bins (2·n + 1) and the bin of each event (see _sort_events).
+    slow[:]:    the circles q of the current circle's pairs that need the full test.
+    cross_i[:, x], cross_f[:, x], cross_e[:, x]: the circles (p, o), inputs (rows CF_*) and
+                events (rows of N_CE) of the x-th crossing pair of the current block.
+    weights[n]: w(n) for n = 0 … k + 1.
     """
 
     def __init__(self, kmax: int, record_arcs: bool = False, n_walls: int = 0):
@@ -407,22 +412,16 @@ def _flush_crossings(n_cross, cross_i, cross_f, cross_e, ev, ev_q, ev_n):
     """
     _crossing_events(cross_f, cross_e, n_cross)
     for x in range(n_cross):
-        p = cross_i[0, x]
-        o = cross_i[1, x]
-        n = ev_n[p]
-        ev[p, n, 0], ev[p, n, 1], ev[p, n, 2] = cross_e[0, x], cross_e[1, x], cross_e[2, x]
-        ev[p, n + 1, 0], ev[p, n + 1, 1], ev[p, n + 1, 2] = (cross_e[3, x], cross_e[4, x],
-                                                             cross_e[5, x])
-        ev_q[p, n] = o + 1
-        ev_q[p, n + 1] = -(o + 1)
-        ev_n[p] = n + 2
-        n = ev_n[o]
-        ev[o, n, 0], ev[o, n, 1], ev[o, n, 2] = cross_e[6, x], cross_e[7, x], cross_e[8, x]
-        ev[o, n + 1, 0], ev[o, n + 1, 1], ev[o, n + 1, 2] = (cross_e[9, x], cross_e[10, x],
-                                                             cross_e[11, x])
-        ev_q[o, n] = p + 1
-        ev_q[o, n + 1] = -(p + 1)
-        ev_n[o] = n + 2
+        for side in range(2):     # circle p (rows 0–5 of cross_e), then circle o (6–11)
+            c = cross_i[side, x]
+            q = cross_i[1 - side, x]
+            n = ev_n[c]
+            for j in range(2):
+                for d in range(3):
+                    ev[c, n + j, d] = cross_e[6 * side + 3 * j + d, x]
+            ev_q[c, n] = q + 1
+            ev_q[c, n + 1] = -(q + 1)
+            ev_n[c] = n + 2
 
 
 @njit(cache=True, inline='always')
