@@ -439,7 +439,9 @@ def _sort_events(ev, c, ne, key, order, bucket, bins):
     for b in range(nb + 1):
         bucket[b] = 0
     for e in range(ne):
-        b = min(int(ev[c, e, 0] * scale), nb - 1)
+        # clamped at both ends: a NaN angle (int(NaN) is the most negative integer) must not
+        # index outside bucket
+        b = min(max(int(ev[c, e, 0] * scale), 0), nb - 1)
         bins[e] = b
         bucket[b + 1] += 1
     total = 0
