@@ -268,8 +268,9 @@ def _best_pole(nc, uh, poles, best, bx, by, bz):
 
     uh[:, c] = (u_c, h_c/r), packed by :func:`_choose_pole`. The first candidate with the
     largest margin wins; the search stops at one with POLE_MARGIN_GOOD. The minimum over the
-    circles is taken in full, without an early exit: a straight-line reduction that
-    vectorises, faster than a loop that branches on every circle (the same choice).
+    circles is taken in full, without an early exit: the same choice, and about 3 % faster
+    over the whole kernel than a loop that branches on every circle (mispredicted). It stays
+    scalar: LLVM vectorises a floating-point min reduction only under fast-math.
     """
     for k in range(poles.shape[0]):
         px, py, pz = poles[k, 0], poles[k, 1], poles[k, 2]
