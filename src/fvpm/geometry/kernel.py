@@ -4,8 +4,7 @@ import numpy as np
 from numba import njit, prange
 
 from fvpm.domain.periodic import min_image
-from fvpm.geometry.sphere import (CROSS_BLOCK, N_CE, N_CF, STATUS_OK, partition_sphere,
-                                  weight_table)
+from fvpm.geometry.sphere import STATUS_OK, partition_sphere, workspace
 
 __all__ = ["all_spheres", "assemble"]
 
@@ -35,40 +34,12 @@ def all_spheres(centres, radii, box, wall_points, wall_normals, start, index, km
     status = np.zeros(n, dtype=np.int64)
     margin = np.zeros(n)
     wall_grad = np.zeros((n, 3))
-    k = max(kmax + wall_points.shape[0], 1)
-    e = 2 * k
     for ch in prange(n_chunks):
-        kind = np.empty(k, np.int64)
-        slot_circ = np.empty(k, np.int64)
-        circ_slot = np.empty(k, np.int64)
-        frame = np.empty((k, 18))
-        inside = np.empty((k, k), np.int64)
-        in_n = np.empty(k, np.int64)
-        ev = np.empty((k, e, 3))
-        ev_q = np.empty((k, e), np.int64)
-        ev_n = np.empty(k, np.int64)
-        pos_in = np.empty((k, k), np.int64)
-        pos_out = np.empty((k, k), np.int64)
-        key = np.empty(e)
-        order = np.empty(e, np.int64)
-        bucket = np.empty(2 * e + 1, np.int64)
-        bins = np.empty(e, np.int64)
-        trig = np.empty((9, e + 1))
-        pref = np.empty((e + 1, 4))
-        acc = np.empty((k, 7))
-        slow = np.empty(k, np.int64)
-        cross_i = np.empty((2, CROSS_BLOCK), np.int64)
-        weights = weight_table(k)
-        cross_f = np.empty((N_CF, CROSS_BLOCK))
-        cross_e = np.empty((N_CE, CROSS_BLOCK))
-        arc_rec = np.empty((1, 3), np.int64)
-        arc_val = np.empty((1, 6))
+        ws = workspace(kmax, wall_points.shape[0], False)
         for i in range(ch * n // n_chunks, (ch + 1) * n // n_chunks):
             st, nc, na, sa, ea, ex, ey, ez, mg, wx, wy, wz = partition_sphere(
-                i, centres, radii, box, wall_points, wall_normals, start, index, poles, kind,
-                slot_circ, circ_slot, frame, inside,
-                in_n, ev, ev_q, ev_n, pos_in, pos_out, key, order, bucket, bins, trig, pref, acc,
-                slow, cross_i, cross_f, cross_e, weights, False, arc_rec, arc_val)
+                i, centres, radii, box, wall_points, wall_normals, start, index, poles, False,
+                ws)
             status[i] = st
             margin[i] = mg
             if st != STATUS_OK:
@@ -83,13 +54,13 @@ def all_spheres(centres, radii, box, wall_points, wall_normals, start, index, km
             wall_grad[i, 2] = wz
             s0 = start[i]
             for s in range(start[i + 1] - s0):
-                slot_gamma[s0 + s, 0] = acc[s, 0]
-                slot_gamma[s0 + s, 1] = acc[s, 1]
-                slot_gamma[s0 + s, 2] = acc[s, 2]
-                slot_area[s0 + s] = acc[s, 3]
-                slot_grad[s0 + s, 0] = acc[s, 4]
-                slot_grad[s0 + s, 1] = acc[s, 5]
-                slot_grad[s0 + s, 2] = acc[s, 6]
+                slot_gamma[s0 + s, 0] = ws.acc[s, 0]
+                slot_gamma[s0 + s, 1] = ws.acc[s, 1]
+                slot_gamma[s0 + s, 2] = ws.acc[s, 2]
+                slot_area[s0 + s] = ws.acc[s, 3]
+                slot_grad[s0 + s, 0] = ws.acc[s, 4]
+                slot_grad[s0 + s, 1] = ws.acc[s, 5]
+                slot_grad[s0 + s, 2] = ws.acc[s, 6]
     return (slot_gamma, slot_area, slot_grad, self_area, exp_area, exp_vec, status, margin,
             wall_grad)
 

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from fvpm.constants import EMPTY_SURFACE_TOL
-from fvpm.geometry.sphere import N_POLES_FIRST, _choose_pole, FULL, POLE_CANDIDATES, STATUS_OK, Workspace, partition_sphere
+from fvpm.geometry.sphere import (FULL, N_POLES_FIRST, POLE_CANDIDATES, STATUS_OK,
+                                  _choose_pole, partition_sphere, workspace)
 from fvpm.domain import Domain
 from fvpm.validation import check_centres_radii
 
@@ -113,10 +114,10 @@ def sphere_partition(i: int, centres, radii, box=None) -> SpherePartition:
     nbrs = nbrs[nbrs != i].astype(np.int64)
     start = np.zeros(n + 1, np.int64)
     start[i + 1:] = len(nbrs)
-    ws = Workspace(len(nbrs), record_arcs=True)
+    ws = workspace(len(nbrs), 0, True)
     no_walls = np.zeros((0, 3))
     out = partition_sphere(i, centres, radii, box, no_walls, no_walls, start, nbrs,
-                           POLE_CANDIDATES, *ws.arrays())
+                           POLE_CANDIDATES, True, ws)
     status, nc, n_arcs = out[0], out[1], out[2]
     if status != STATUS_OK:
         raise ValueError(f"centres/radii: sphere {i} cannot be partitioned (status {status})")

@@ -42,6 +42,7 @@ the particle–wall part of ∂A_free/∂x_i, r Δt n_w per free wall arc.
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -58,8 +59,8 @@ from fvpm.domain.periodic import min_image
 from fvpm.geometry.arcs import arc_pole_area, arc_vector_area, pole_angle, pole_frame, weight
 from fvpm.geometry.fastmath import atan2
 
-__all__ = ["Workspace", "partition_sphere", "POLE_CANDIDATES", "NONE", "CIRCLE", "FULL",
-           "STATUS_OK", "STATUS_DUPLICATE", "STATUS_POLE"]
+__all__ = ["Workspace", "workspace", "partition_sphere", "POLE_CANDIDATES", "NONE", "CIRCLE",
+           "FULL", "STATUS_OK", "STATUS_DUPLICATE", "STATUS_POLE"]
 
 NONE = 0      # neighbour ball lies inside B_i: no effect on S_i
 CIRCLE = 1    # neighbour cuts S_i along a circle
@@ -97,65 +98,83 @@ def weight_table(k):
     return w
 
 
-class Workspace:
-    """Scratch arrays for partitioning spheres with at most ``kmax`` neighbours.
+class Workspace(NamedTuple):
+    """Scratch arrays for partitioning one sphere at a time (:func:`workspace` allocates them;
+    every sphere overwrites them). k is the largest number of circles (neighbours + walls),
+    e = 2k the largest number of events on one circle.
 
+    kind[s], slot_circ[s]: cap kind (NONE, CIRCLE, FULL) and circle (or −1) of neighbour slot s.
     frame[c]:   u (0–2), a (3–5), b (6–8), h (9), ρ (10), pole constants (11–15) of circle c,
                 distance d_ij (16) and radius r_j (17) of its ball (unused for a wall circle).
     circ_slot[c]: neighbour slot of circle c, or −(w+1) for the circle of wall w.
-    ev[c, e]:   angle t in [0, 2π), cos t, sin t of the e-th crossing event on circle c;
-    ev_q[c, e]: +(q+1) where C_c enters cap q, −(q+1) where it leaves it (entry, exit pairs).
     inside[c]:  the circles q with C_c entirely inside cap q (in_n[c] of them).
+    ev[c, e]:   angle t in [0, 2π), cos t, sin t of the e-th crossing event on circle c;
+    ev_q[c, e]: +(q+1) where C_c enters cap q, −(q+1) where it leaves it (entry, exit pairs);
+                ev_n[c] events.
     pos_in/pos_out[c, q]: sorted position of the entry/exit event of q on C_c.
+    key, order: the sorted angles of the circle being summed and its events in that order.
+    bucket, bins: counting-sort bins (2·n + 1) and the bin of each event (see _sort_events).
     trig[:, a]: for the a-th event of the circle being summed, in angular order: t (0), sin t (1),
                 cos t (2), pole angle (3); for the arc from event a to a+1: Δt (4),
                 ½ ∫ x × dx (5–7), ∫ ω (8). Rows, not columns, so that the loops over events
                 are contiguous and vectorise.
-    bucket, bins: counting-sort bins (2·n + 1) and the bin of each event (see _sort_events).
-    slow[:]:    the circles q of the current circle's pairs that need the full test.
+    pref[a]:    prefix sums over the arcs of the circle being summed (Γ, G).
+    acc[s]:     the sums of neighbour slot s (see partition_sphere).
+    slow[:], pair_f[:, x]: the circles q of the current circle's pairs that need the full test,
+                and its results (rows PF_*, :func:`_circle_pairs`).
     cross_i[:, x], cross_f[:, x], cross_e[:, x]: the circles (p, o), inputs (rows CF_*) and
                 events (rows of N_CE) of the x-th crossing pair of the current block.
     weights[n]: w(n) for n = 0 … k + 1.
+    arc_rec, arc_val: per-arc records (circle, position, coverage; t0, t1, ½∫x × dx, ∫ω) when
+                partition_sphere is asked to record (the inspection API), else one row.
+    Indices are int32 (inside, pos_in and pos_out hold k² of them): half the bytes of int64.
     """
 
-    def __init__(self, kmax: int, record_arcs: bool = False, n_walls: int = 0):
-        k = max(int(kmax) + int(n_walls), 1)
-        e = 2 * k
-        self.kind = np.empty(k, np.int64)
-        self.slot_circ = np.empty(k, np.int64)
-        self.circ_slot = np.empty(k, np.int64)
-        self.frame = np.empty((k, 18), np.float64)
-        self.inside = np.empty((k, k), np.int64)
-        self.in_n = np.empty(k, np.int64)
-        self.ev = np.empty((k, e, 3), np.float64)
-        self.ev_q = np.empty((k, e), np.int64)
-        self.ev_n = np.empty(k, np.int64)
-        self.pos_in = np.empty((k, k), np.int64)
-        self.pos_out = np.empty((k, k), np.int64)
-        self.key = np.empty(e, np.float64)
-        self.order = np.empty(e, np.int64)
-        self.bucket = np.empty(2 * e + 1, np.int64)
-        self.bins = np.empty(e, np.int64)
-        self.trig = np.empty((9, e + 1), np.float64)
-        self.pref = np.empty((e + 1, 4), np.float64)
-        self.acc = np.empty((k, 7), np.float64)
-        self.slow = np.empty(k, np.int64)
-        self.cross_i = np.empty((2, CROSS_BLOCK), np.int64)
-        self.cross_f = np.empty((N_CF, CROSS_BLOCK), np.float64)
-        self.cross_e = np.empty((N_CE, CROSS_BLOCK), np.float64)
-        self.weights = weight_table(k)
-        n_arcs = k * e if record_arcs else 1
-        self.arc_rec = np.empty((n_arcs, 3), np.int64)
-        self.arc_val = np.empty((n_arcs, 6), np.float64)
-        self.record = record_arcs
+    kind: np.ndarray
+    slot_circ: np.ndarray
+    circ_slot: np.ndarray
+    frame: np.ndarray
+    inside: np.ndarray
+    in_n: np.ndarray
+    ev: np.ndarray
+    ev_q: np.ndarray
+    ev_n: np.ndarray
+    pos_in: np.ndarray
+    pos_out: np.ndarray
+    key: np.ndarray
+    order: np.ndarray
+    bucket: np.ndarray
+    bins: np.ndarray
+    trig: np.ndarray
+    pref: np.ndarray
+    acc: np.ndarray
+    slow: np.ndarray
+    pair_f: np.ndarray
+    cross_i: np.ndarray
+    cross_f: np.ndarray
+    cross_e: np.ndarray
+    weights: np.ndarray
+    arc_rec: np.ndarray
+    arc_val: np.ndarray
 
-    def arrays(self):
-        return (self.kind, self.slot_circ, self.circ_slot, self.frame, self.inside, self.in_n,
-                self.ev, self.ev_q, self.ev_n, self.pos_in, self.pos_out, self.key, self.order, self.bucket,
-                self.bins,
-                self.trig, self.pref, self.acc, self.slow, self.cross_i, self.cross_f, self.cross_e,
-                self.weights, self.record,
-                self.arc_rec, self.arc_val)
+
+@njit(cache=True)
+def workspace(kmax, n_walls, record_arcs):
+    """A :class:`Workspace` for spheres with at most kmax neighbours and n_walls walls."""
+    k = max(kmax + n_walls, 1)
+    e = 2 * k
+    n_arcs = k * e if record_arcs else 1
+    return Workspace(
+        np.empty(k, np.int32), np.empty(k, np.int32), np.empty(k, np.int32),
+        np.empty((k, 18)), np.empty((k, k), np.int32), np.empty(k, np.int32),
+        np.empty((k, e, 3)), np.empty((k, e), np.int32), np.empty(k, np.int32),
+        np.empty((k, k), np.int32), np.empty((k, k), np.int32),
+        np.empty(e), np.empty(e, np.int32), np.empty(2 * e + 1, np.int32), np.empty(e, np.int32),
+        np.empty((9, e + 1)), np.empty((e + 1, 4)), np.empty((k, 7)),
+        np.empty(k, np.int32), np.empty((N_PF, k)),
+        np.empty((2, CROSS_BLOCK), np.int32), np.empty((N_CF, CROSS_BLOCK)),
+        np.empty((N_CE, CROSS_BLOCK)), weight_table(k),
+        np.empty((n_arcs, 3), np.int64), np.empty((n_arcs, 6)))
 
 
 @njit(cache=True)
@@ -219,47 +238,73 @@ def _basis(ux, uy, uz):
     return ax, ay, az, bx, by, bz
 
 
-@njit(cache=True, inline='always')
-def _circle_pair(r, ucx, ucy, ucz, hc, rc, uqx, uqy, uqz, hq, rq):
-    """Relation of circles c and q on a sphere of radius r (axes u, heights h, radii ρ).
+#: Rows of Workspace.pair_f, one column per listed circle pair (c, q): u_q, h_q and ρ_q
+#: gathered from the frame (0–4); the relation (0 = not crossing, 1 = crossing, 2 = identical
+#: with the same orientation, 3 = identical with the opposite one), g_cq, g_qc and sq of
+#: :func:`_circle_pairs` (5–8).
+PF_Q = 0
+PF_REL = 5
+PF_GCQ = 6
+PF_GQC = 7
+PF_SQ = 8
+N_PF = 9
 
-    Returns (kind, g_cq, g_qc, sq, s): kind 0 = not crossing, 1 = crossing, 2 = identical with
-    the same orientation, 3 = identical with opposite orientation. With cu = u_c·u_q and
-    s = |u_c × u_q|, the circle C_c satisfies x·u_q = cu h_c + ρ_c s cos(t − t_q), so C_c is
-    inside cap q where cos(t − t_q) > g_cq/(ρ_c s), g_cq = h_q − cu h_c; the half-width φ_c of
-    that interval has tan φ_c = sq/g_cq with sq² = Q = r² s² − (h_c² + h_q² − 2 cu h_c h_q),
-    the same Q seen from either circle (evaluated as a product on the smaller circle). 1 − cu and 1 + cu come from |u_c ∓ u_q|² to keep the
-    accuracy of nearly (anti)parallel axes.
+
+@njit(cache=True, error_model='numpy')
+def _circle_pairs(r, frame, c, slow, n, pf):
+    """Relations of circle c with the n circles q = slow[0:n] on a sphere of radius r.
+
+    Circle c has axis u_c, height h_c, radius ρ_c (frame[c]); so has each q. With
+    cu = u_c·u_q and s = |u_c × u_q|, C_c satisfies x·u_q = cu h_c + ρ_c s cos(t − t_q), so C_c
+    is inside cap q where cos(t − t_q) > g_cq/(ρ_c s), g_cq = h_q − cu h_c; the half-width φ_c
+    of that interval has tan φ_c = sq/g_cq with sq² = Q = r² s² − (h_c² + h_q² − 2 cu h_c h_q),
+    the same Q seen from either circle (evaluated as a product on the smaller circle: no
+    cancellation against r² when that circle is tiny). 1 − cu and 1 + cu come from
+    |u_c ∓ u_q|² to keep the accuracy of nearly (anti)parallel axes. Identical circles
+    (IDENTICAL_CIRCLE_TOL) are told apart from crossing ones; tangent circles (sin φ on the
+    smaller circle below TANGENT_TOL) count as not crossing.
+
+    Results in pf[PF_*, 0:n]. Both branches of each case are computed and one is selected:
+    the outcomes (cu ≥ 0, which circle is smaller) are random, so branches would mispredict,
+    and a loop of selects vectorises (no division here; hence the numpy error model).
     """
-    cu = ucx * uqx + ucy * uqy + ucz * uqz
-    wx = ucy * uqz - ucz * uqy
-    wy = ucz * uqx - ucx * uqz
-    wz = ucx * uqy - ucy * uqx
-    s = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if cu >= 0.0:
+    ucx, ucy, ucz, hc, rc = frame[c, 0], frame[c, 1], frame[c, 2], frame[c, 9], frame[c, 10]
+    # gathered into rows first: LLVM does not vectorise the loop below with gathers
+    for e in range(n):
+        q = slow[e]
+        pf[PF_Q, e] = frame[q, 0]
+        pf[PF_Q + 1, e] = frame[q, 1]
+        pf[PF_Q + 2, e] = frame[q, 2]
+        pf[PF_Q + 3, e] = frame[q, 9]
+        pf[PF_Q + 4, e] = frame[q, 10]
+    for e in range(n):
+        uqx, uqy, uqz = pf[PF_Q, e], pf[PF_Q + 1, e], pf[PF_Q + 2, e]
+        hq, rq = pf[PF_Q + 3, e], pf[PF_Q + 4, e]
+        cu = ucx * uqx + ucy * uqy + ucz * uqz
+        wx = ucy * uqz - ucz * uqy
+        wy = ucz * uqx - ucx * uqz
+        wz = ucx * uqy - ucy * uqx
+        s = math.sqrt(wx * wx + wy * wy + wz * wz)
+        same = cu >= 0.0
         dx, dy, dz = ucx - uqx, ucy - uqy, ucz - uqz
         omc = 0.5 * (dx * dx + dy * dy + dz * dz)          # 1 − cu
-        g_cq = (hq - hc) + omc * hc
-        g_qc = (hc - hq) + omc * hq
-        offset = abs(hc - hq)
-    else:
         dx, dy, dz = ucx + uqx, ucy + uqy, ucz + uqz
         opc = 0.5 * (dx * dx + dy * dy + dz * dz)          # 1 + cu
-        g_cq = (hq + hc) - opc * hc
-        g_qc = (hc + hq) - opc * hq
-        offset = abs(hc + hq)
-    if s <= IDENTICAL_CIRCLE_TOL and offset <= IDENTICAL_CIRCLE_TOL * r:
-        return (2 if cu > 0.0 else 3), g_cq, g_qc, 0.0, s
-    # Q = ρ_c² s² − g_cq² = ρ_q² s² − g_qc² = r² s² − hh, as a product on the smaller circle:
-    # no cancellation against r² when that circle is tiny
-    if rc <= rq:
-        q = (rc * s - g_cq) * (rc * s + g_cq)
-    else:
-        q = (rq * s - g_qc) * (rq * s + g_qc)
-    sq = math.sqrt(q) if q > 0.0 else 0.0
-    if sq > TANGENT_TOL * s * min(rc, rq):   # sin φ on the smaller circle
-        return 1, g_cq, g_qc, sq, s
-    return 0, g_cq, g_qc, sq, s
+        g_cq = ((hq - hc) + omc * hc) if same else ((hq + hc) - opc * hc)
+        g_qc = ((hc - hq) + omc * hq) if same else ((hc + hq) - opc * hq)
+        offset = abs(hc - hq) if same else abs(hc + hq)
+        ident = (s <= IDENTICAL_CIRCLE_TOL) & (offset <= IDENTICAL_CIRCLE_TOL * r)
+        # Q = ρ_c² s² − g_cq² = ρ_q² s² − g_qc², as a product on the smaller circle
+        small = rc <= rq
+        rs = (rc if small else rq) * s
+        g = g_cq if small else g_qc
+        qq = (rs - g) * (rs + g)
+        sq = math.sqrt(qq) if qq > 0.0 else 0.0
+        cross = sq > TANGENT_TOL * s * (rc if small else rq)   # sin φ on the smaller circle
+        pf[PF_REL, e] = (2.0 if cu > 0.0 else 3.0) if ident else (1.0 if cross else 0.0)
+        pf[PF_GCQ, e] = g_cq
+        pf[PF_GQC, e] = g_qc
+        pf[PF_SQ, e] = 0.0 if ident else sq
 
 
 @njit(cache=True)
@@ -327,7 +372,7 @@ def _angle_on(x, y, z, ux, uy, uz, ax, ay, az, bx, by, bz, h):
 
 #: Rows of Workspace.cross_f, one column per crossing pair: frame columns 0–10 of the primary
 #: circle p (u, a, b, h, ρ; see Workspace), columns 0–9 of the other circle o (v, va, vb, hv),
-#: and sq, g of :func:`_circle_pair` on circle p.
+#: and sq, g of :func:`_circle_pairs` on circle p.
 CF_P = 0
 CF_O = 11
 CF_SQ = 21
@@ -348,7 +393,7 @@ def _crossing_events(cf, ce, n):
     Circle p (the primary, the smaller one) has axis u, basis (a, b), height h, radius ρ; the
     other circle o has axis v, basis (va, vb), height hv. On circle p the interval inside cap o
     is centred on t_o = atan2(v·b, v·a) with half-width φ = atan2(sq, g) (see
-    :func:`_circle_pair`); cos and sin of t_o ∓ φ follow by the angle-sum formulas. The two
+    :func:`_circle_pairs`); cos and sin of t_o ∓ φ follow by the angle-sum formulas. The two
     crossing points X_in, X_out are then located on circle o by projection, so that both
     circles are cut at the same points: computing the angles on each circle separately would
     place the cuts of nearly identical circles (axes at angle s) apart by ~ε/s and break the
@@ -470,21 +515,24 @@ def _sort_events(ev, c, ne, key, order, bucket, bins):
 
 @njit(cache=True)
 def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, index, poles,
-                     kind, slot_circ, circ_slot, frame, inside, in_n, ev, ev_q, ev_n,
-                     pos_in, pos_out, key, order, bucket, bins, trig, pref, acc, slow, cross_i,
-                     cross_f, cross_e, weights, record, arc_rec, arc_val):
+                     record, ws):
     """Face sums of sphere i (see module docstring).
 
     box: (3,) periods (0 = not periodic); displacements are minimum-image ones.
     wall_points, wall_normals: (W, 3) plane walls (unit normals into the fluid; W may be 0),
     every centre on the fluid side of each (checked by the caller).
-    On return acc[s] = (Γ_ji, G_ji, F_ij) for the s-th neighbour j of i: Γ_ji = Σ_{P⊂S_i∩B_j}
+    ws: a :class:`Workspace` with room for the neighbours and walls; record: also fill
+    ws.arc_rec and ws.arc_val (sized for it by :func:`workspace`) with every arc.
+    On return ws.acc[s] = (Γ_ji, G_ji, F_ij) for the s-th neighbour j of i: Γ_ji = Σ_{P⊂S_i∩B_j}
     w S_P, G_ji = Σ_{P⊂S_i∩B_j} w A_P, and F_ij (3) the part of ∂A_free/∂x_i due to the
     free-surface arcs shared by S_i and S_j. Returns (status, number of circles, number of arcs,
     Σ_P A_P/(n_P+1), exposed area A_i, E_i (3 floats), pole margin, the particle–wall part of
     ∂A_free/∂x_i (3 floats)); all sums over the fluid side of the walls only.
     Vectors are relative to the centre x_i.
     """
+    (kind, slot_circ, circ_slot, frame, inside, in_n, ev, ev_q, ev_n, pos_in, pos_out, key,
+     order, bucket, bins, trig, pref, acc, slow, pair_f, cross_i, cross_f, cross_e, weights,
+     arc_rec, arc_val) = ws
     xi, yi, zi = centres[i, 0], centres[i, 1], centres[i, 2]
     r = radii[i]
     s0 = start[i]
@@ -521,7 +569,7 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
             in_n[nc] = 0
             nc += 1
     # 1b. wall caps: circles after the neighbours' (so an identical neighbour circle is taken
-    # as the larger cap, see _circle_pair), marked by a negative slot
+    # as the larger cap, see _circle_pairs), marked by a negative slot
     for w in range(wall_points.shape[0]):
         ux, uy, uz = -wall_normals[w, 0], -wall_normals[w, 1], -wall_normals[w, 2]
         h = -((xi - wall_points[w, 0]) * ux + (yi - wall_points[w, 1]) * uy
@@ -583,36 +631,34 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
             slow[n_slow] = q
             n_slow += 0 if far else 1
         in_n[c] = nic
+        _circle_pairs(r, frame, c, slow, n_slow, pair_f)
         for e in range(n_slow):
             q = slow[e]
-            uqx, uqy, uqz, hq, rq = (frame[q, 0], frame[q, 1], frame[q, 2], frame[q, 9],
-                                     frame[q, 10])
-            rel, g_cq, g_qc, sq, sn = _circle_pair(r, ucx, ucy, ucz, hc, rc, uqx, uqy, uqz, hq, rq)
-            if rel == 1:     # cut both circles at the same two points (smaller one first)
-                if rc <= rq:
-                    p, o, gp = c, q, g_cq
-                else:
-                    p, o, gp = q, c, g_qc
+            rel = pair_f[PF_REL, e]
+            if rel == 1.0:     # cut both circles at the same two points (smaller one first)
+                small = rc <= frame[q, 10]
+                p = c if small else q
+                o = q if small else c
                 cross_i[0, n_cross] = p
                 cross_i[1, n_cross] = o
                 for x in range(11):
                     cross_f[CF_P + x, n_cross] = frame[p, x]
                 for x in range(10):
                     cross_f[CF_O + x, n_cross] = frame[o, x]
-                cross_f[CF_SQ, n_cross] = sq
-                cross_f[CF_G, n_cross] = gp
+                cross_f[CF_SQ, n_cross] = pair_f[PF_SQ, e]
+                cross_f[CF_G, n_cross] = pair_f[PF_GCQ, e] if small else pair_f[PF_GQC, e]
                 n_cross += 1
                 if n_cross == CROSS_BLOCK:
                     _flush_crossings(n_cross, cross_i, cross_f, cross_e, ev, ev_q, ev_n)
                     n_cross = 0
-            elif rel == 2:       # same circle, same side: the later cap is the smaller one
+            elif rel == 2.0:       # same circle, same side: the later cap is the smaller one
                 inside[q, in_n[q]] = c
                 in_n[q] += 1
-            elif rel == 0:
-                if g_cq < 0.0:
+            elif rel == 0.0:
+                if pair_f[PF_GCQ, e] < 0.0:
                     inside[c, in_n[c]] = q
                     in_n[c] += 1
-                if g_qc < 0.0:
+                if pair_f[PF_GQC, e] < 0.0:
                     inside[q, in_n[q]] = c
                     in_n[q] += 1
             # rel == 3: same circle, complementary caps: neither contains the other's circle
@@ -785,12 +831,11 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
                 continue
             a0 = pos_in[c, q]
             a1 = pos_out[c, q]
-            if a0 <= a1:
-                for x in range(4):
-                    acc[sq_, x] += pref[a1, x] - pref[a0, x]
-            else:
-                for x in range(4):
-                    acc[sq_, x] += pref[n_seg, x] - pref[a0, x] + pref[a1, x]
+            # the arcs from a0 to a1, through t = 0 where a0 > a1 (a select: wrapping
+            # intervals are random); (0 − p0) + p1 is p1 − p0 bit for bit
+            wrap = a0 > a1
+            for x in range(4):
+                acc[sq_, x] += ((pref[n_seg, x] if wrap else 0.0) - pref[a0, x]) + pref[a1, x]
         for e in range(in_n[c]):
             sq_ = circ_slot[inside[c, e]]
             if sq_ < 0:
