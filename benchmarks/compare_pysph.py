@@ -30,12 +30,34 @@ table gives particles, neighbours of an interior particle, steps, wall time, par
 per second (PySPH counted over all its particles, and over the fluid alone), peak resident
 memory and the ratio of the costs per particle-step.
 
-Not compared yet: PySPH ships surface-tension examples in 2-D only, so the 3-D drop
-comparison needs a PySPH setup written for it. Compare numbers only within one run: the
-machine may be shared.
+With ``--drop`` the script runs, instead, the 3-D static drop of issue #8 (the time to a
+Laplace pressure within 2 % of 2γ/R) at each of ``--drop-resolutions`` R/Δx (default 4 6),
+each run in its own process on ``--threads`` cores:
+
+* fvpm's ``static-drop`` case (``fvpm.cases.static_drop``, its default surface energy, one
+  resolution; timed after a warm-up run of a few steps at the same resolution, so that kernel
+  compilation and loading are excluded; its output and per-step measurements are included);
+* PySPH's ``benchmarks/pysph_drop.py``: the same drop in an outer phase of equal density and
+  viscosity filling a periodic box of side ``--drop-box`` × R (PySPH's surface-tension models
+  need the outer phase, fvpm's free surface does not), with the surface-tension model
+  ``--drop-scheme`` (default ``adami``: Adami, Hu & Adams 2010, the smallest error of
+  PySPH's 3-D models at R/Δx = 6, though with the largest spurious currents; ``tvf``,
+  Morris' CSF in the transport-velocity formulation, has the smallest currents); its time
+  loop is timed, set-up and code generation excluded.
+
+The table gives particles (PySPH: drop/total), steps, wall time, µs per particle-step, peak
+memory, the Laplace error Δp/(2γ/R) − 1 and the capillary number of the spurious currents,
+both averaged over the last third of the run; each code's time to answer is the wall time of
+its coarsest resolution with |error| < 2 %, and their ratio when both reach it. On one core
+the default 4 6 takes about 9 minutes (PySPH's R/Δx = 6 run about 5 of them); R/Δx = 8 would
+add about 20 (estimated: both codes' cost grows as (R/Δx)⁴, particles times steps).
+
+Compare numbers only within one run: the machine may be shared.
 
 Run:  python benchmarks/compare_pysph.py [--dx 0.05] [--steps 20] [--threads 1]
                                          [--t-end 1.0] [--venv .venv-pysph]
+      python benchmarks/compare_pysph.py --drop [--drop-resolutions 4 6]
+                                         [--drop-scheme adami] [--drop-box 4] [--threads 1]
 """
 
 import argparse
@@ -193,6 +215,35 @@ def fvpm_child(n: int, steps: int, threads: int) -> dict:
             "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
+def fvpm_drop_child(n: int, threads: int) -> dict:
+    """fvpm's static-drop case at R/Δx = n, default surface energy, timed: the case's own
+    run of one resolution (fvpm.cases.static_drop), after a warm-up run of a few steps at the
+    same resolution (kernel compilation and cache loading excluded)."""
+    import numba
+
+    from fvpm.cases import load_case_config, static_drop
+
+    numba.set_num_threads(threads)
+    config = load_case_config(static_drop.NAME, [f"case.resolutions=[{n}]"])
+    energy = config.numerics.surface_tension_correction
+    warm = load_case_config(static_drop.NAME, [f"case.resolutions=[{n}]", "run.t_end=2.0e-5",
+                                               "case.average_from=0.0"])
+    with tempfile.TemporaryDirectory() as tmp:
+        static_drop._one(warm, Path(tmp) / "warm", n, energy, "warm-up")
+        clock = time.perf_counter()
+        res = static_drop._one(config, Path(tmp) / "run", n, energy,
+                               f"{static_drop.NAME} R/dx={n} ({energy})")
+        wall = time.perf_counter() - clock
+        rows = (Path(tmp) / "run" / "diagnostics.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    steps = int(float(rows[-1].split(",")[header.index("step")]))
+    return {"code": "fvpm", "resolution": n, "particles": res["particles"], "steps": steps,
+            "wall": wall, "laplace_error": res["laplace_error"],
+            "pressure_jump": res["pressure_jump_Pa"], "radius": res["radius_m"],
+            "capillary_number": res["capillary_number"], "energy": energy,
+            "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
 def _child(args, kind: str, value) -> dict:
     out = subprocess.run([sys.executable, __file__, kind, str(value), "--steps",
                           str(args.steps), "--threads", str(args.threads)],
@@ -200,6 +251,83 @@ def _child(args, kind: str, value) -> dict:
     if out.returncode != 0:
         raise RuntimeError(f"fvpm child {kind} failed:\n{out.stderr[-3000:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+TARGET = 0.02        # |Laplace error| of the drop's "time to answer"
+
+
+def _drop_env(threads: int, path: str) -> dict:
+    return {"OMP_NUM_THREADS": str(threads), "NUMBA_NUM_THREADS": str(threads),
+            "PATH": path + ":/usr/bin:/bin"}
+
+
+def run_pysph_drop(python: Path, n: int, scheme: str, box: float, threads: int) -> dict:
+    """benchmarks/pysph_drop.py at R/Δx = n in PySPH's venv; its last stdout line."""
+    cmd = [str(python), str(Path(__file__).with_name("pysph_drop.py")), "--resolution",
+           str(n), "--scheme", scheme, "--box", str(box), "--threads", str(threads)]
+    out = subprocess.run(cmd, capture_output=True, text=True,
+                         env=_drop_env(threads, str(python.parent)))
+    if out.returncode != 0:
+        raise RuntimeError(f"PySPH drop failed:\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def run_fvpm_drop(n: int, threads: int) -> dict:
+    import os
+    out = subprocess.run([sys.executable, __file__, "--fvpm-drop-child", str(n), "--threads",
+                          str(threads)], capture_output=True, text=True,
+                         env={**os.environ, **_drop_env(threads, os.environ.get("PATH", ""))})
+    if out.returncode != 0:
+        raise RuntimeError(f"fvpm drop child failed:\n{out.stderr[-3000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def drop_comparison(args) -> int:
+    python = ensure_pysph(Path(args.venv).absolute())
+    resolutions = sorted(args.drop_resolutions)
+    runs = {"fvpm": [], "PySPH": []}
+    for n in resolutions:
+        for code in runs:
+            print(f"running {code} drop at R/dx = {n}", file=sys.stderr, flush=True)
+            runs[code].append(run_fvpm_drop(n, args.threads) if code == "fvpm" else
+                              run_pysph_drop(python, n, args.drop_scheme, args.drop_box,
+                                             args.threads))
+    print(f"3-D static drop, R = 1 mm, γ = 0.072 N/m, t_end = 10 ms, {args.threads} thread(s); "
+          f"fvpm: static-drop case, surface energy '{runs['fvpm'][0]['energy']}', free surface; "
+          f"PySPH: scheme '{args.drop_scheme}', outer phase of equal density and viscosity "
+          f"in a periodic box of side {args.drop_box:g} R")
+    print(f"{'code':<7}{'R/dx':>5}{'particles':>14}{'steps':>7}{'wall [s]':>10}"
+          f"{'µs/p-step':>11}{'peak MB':>9}{'Laplace err':>13}{'Ca':>9}")
+    answer = {}
+    for code, rows in runs.items():
+        for r in rows:
+            part = r["particles"]
+            count = part["total"] if isinstance(part, dict) else part
+            shown = f"{part['drop']}/{part['total']}" if isinstance(part, dict) else str(part)
+            print(f"{code:<7}{r['resolution']:>5}{shown:>14}{r['steps']:>7}{r['wall']:>10.1f}"
+                  f"{1e6 * r['wall'] / (count * r['steps']):>11.1f}{r['peak_mb']:>9.0f}"
+                  f"{100 * r['laplace_error']:>12.2f}%{r['capillary_number']:>9.1e}")
+        hit = [r for r in rows if abs(r["laplace_error"]) < TARGET]
+        answer[code] = hit[0] if hit else None
+    print("(PySPH particles: drop/total; µs per particle-step over all particles; "
+          "Ca = μ max|u| / γ)")
+    for code, r in answer.items():
+        if r is None:
+            errs = ", ".join(f"{100 * x['laplace_error']:+.1f} % at {x['resolution']}"
+                             for x in runs[code])
+            print(f"{code}: |Laplace error| < {100 * TARGET:g} % not reached up to R/dx = "
+                  f"{resolutions[-1]} ({errs})")
+        else:
+            print(f"{code}: time to answer {r['wall']:.1f} s (R/dx = {r['resolution']}, "
+                  f"error {100 * r['laplace_error']:+.2f} %)")
+    if answer["fvpm"] is not None and answer["PySPH"] is not None:
+        print(f"time to answer, fvpm / PySPH: {answer['fvpm']['wall'] / answer['PySPH']['wall']:.2f}")
+    elif answer["fvpm"] is not None:
+        last = runs["PySPH"][-1]
+        print(f"time to answer, fvpm / PySPH < {answer['fvpm']['wall'] / last['wall']:.3f} "
+              f"(fvpm's against PySPH's wall at R/dx = {last['resolution']}, which does not "
+              "reach it)")
+    return 0
 
 
 def main(argv=None):
@@ -210,7 +338,17 @@ def main(argv=None):
     p.add_argument("--t-end", type=float, default=1.0,
                    help="end time [s] of the time-to-solution column (default 1)")
     p.add_argument("--venv", default=".venv-pysph", help="PySPH's virtual environment")
+    p.add_argument("--drop", action="store_true",
+                   help="run the 3-D static-drop comparison instead of the dam break")
+    p.add_argument("--drop-resolutions", type=int, nargs="+", default=[4, 6],
+                   help="R/dx of the drop runs (default 4 6)")
+    p.add_argument("--drop-scheme", default="adami",
+                   choices=("morris", "tvf", "adami", "shadloo"),
+                   help="PySPH's surface-tension model for the drop (default adami)")
+    p.add_argument("--drop-box", type=float, default=4.0,
+                   help="side of PySPH's periodic box over R (default 4)")
     p.add_argument("--fvpm-child", type=int, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--fvpm-drop-child", type=int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--fvpm-dam-break-child", type=float, default=None, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.fvpm_child is not None:
@@ -220,6 +358,11 @@ def main(argv=None):
         print(json.dumps(fvpm_dam_break_child(args.fvpm_dam_break_child, args.steps,
                                               args.threads)))
         return 0
+    if args.fvpm_drop_child is not None:
+        print(json.dumps(fvpm_drop_child(args.fvpm_drop_child, args.threads)))
+        return 0
+    if args.drop:
+        return drop_comparison(args)
     python = ensure_pysph(Path(args.venv).absolute())
     sph = run_pysph(python, args.dx, args.steps, args.threads)
     n = max(2, round(sph["fluid"] ** (1.0 / 3.0)))
@@ -256,7 +399,8 @@ def main(argv=None):
     print(f"time to t = {args.t_end} s of the dam break (first-step Δt, no output), fvpm / "
           f"PySPH: {finish['fvpm dam break, r = 1.3 dx'] / finish['PySPH dam_break_3d (all)']:.1f}"
           " (fvpm without PySPH's obstacle)")
-    print("3-D drop: not compared (PySPH ships 2-D surface-tension examples only)")
+    print("3-D drop: run with --drop (fvpm's static drop against PySPH's benchmarks/"
+          "pysph_drop.py, the time to a Laplace pressure within 2 %)")
     return 0
 
 
