@@ -62,6 +62,7 @@ import time
 
 import numpy as np
 
+from compare_pysph import interior_neighbours   # this script's folder; stdlib only
 from pysph.base.kernels import WendlandQuintic
 from pysph.base.nnps import DomainManager
 from pysph.base.utils import get_particle_array
@@ -95,14 +96,6 @@ AVERAGE_FROM = 2.0 / 3.0
 
 SCHEMES = ("morris", "tvf", "adami", "shadloo")
 SHADLOO_FACTOR = 0.8   # smoothing-length scale of SY11's Dirac delta (PySPH's examples)
-
-
-def interior_neighbours(reach):
-    """Points of a cubic lattice (spacing 1) within distance < reach of a lattice point."""
-    k = int(math.ceil(reach))
-    g = np.arange(-k, k + 1)
-    d2 = (g[:, None, None] ** 2 + g[None, :, None] ** 2 + g[None, None, :] ** 2).ravel()
-    return int(np.count_nonzero((d2 > 0) & (d2 < reach * reach)))
 
 
 class StaticDrop(Application):
