@@ -21,7 +21,13 @@ g z_s/(2 a²) of ρ0 g z_s at the floor: 0.49 % at the default a = 7 m/s. The su
 pressure_error_max_compressible is the error against that column, i.e. the scheme's own.
 Measured at n_z = 8 (`fvpm run hydrostatic`): 1.49 % against ρ0 g (z_s − z) and 1.02 %
 against the Tait column (1.04 % and 0.98 % with `--set fluid.sound_speed=20`, at three times
-the cost); the largest errors are at the particles in the floor's corners and edges.
+the cost). The error grows towards the floor, most over the lowest two layers (time-averaged,
++0.9 % in the second layer, +1.0 to +1.5 % in the floor layer; at the end of the run the floor
+layer's interior particles are highest, +1.36 % on average, its corners lowest, +0.57 %):
+there the renormalisation matrix of the
+pressure force, M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i), is furthest from V_i I (M_zz/V_i = 0.57 and
+0.90, against 1.00 ± 0.01 in the interior layers), so the scheme's discrete hydrostatic state
+is not the linear one there.
 
 Flux: Rusanov by default. Measured on this case at n_z = 8 (t = 0.1 s): AUSM+-up keeps
 spurious currents of 1e-2 m/s (1.5 % of √(gH)), Rusanov 1e-3 m/s, with the same pressures.
