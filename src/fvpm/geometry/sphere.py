@@ -284,9 +284,8 @@ def partition_sphere(i, centres, radii, box, wall_points, wall_normals, start, i
     ∂A_free/∂x_i (3 floats)); all sums over the fluid side of the walls only.
     Vectors are relative to the centre x_i.
     """
-    (kind, slot_circ, circ_slot, frame, inside, in_n, ev, ev_q, ev_n, pos_in, pos_out, key,
-     order, bucket, bins, trig, pref, acc, slow, pair_f, cross_i, cross_f, cross_e, weights,
-     arc_rec, arc_val) = ws
+    kind, slot_circ, circ_slot, frame = ws.kind, ws.slot_circ, ws.circ_slot, ws.frame
+    in_n, ev_n, acc = ws.in_n, ws.ev_n, ws.acc
     xi, yi, zi = centres[i, 0], centres[i, 1], centres[i, 2]
     r = radii[i]
     s0 = start[i]
