@@ -48,7 +48,9 @@ def _circle_pairs(r, frame, c, slow, n, pf):
 
     Results in pf[PF_*, 0:n]. Both branches of each case are computed and one is selected:
     the outcomes (cu ≥ 0, which circle is smaller) are random, so branches would mispredict,
-    and a loop of selects vectorises (no division here; hence the numpy error model).
+    and a loop of selects vectorises (checked in the assembly: vsqrtpd on zmm). The numpy
+    error model because numba's default one checks math.sqrt's argument, which keeps a loop
+    scalar; every square root here is of a non-negative number.
     """
     ucx, ucy, ucz, hc, rc = frame[c, 0], frame[c, 1], frame[c, 2], frame[c, 9], frame[c, 10]
     # gathered into rows first: LLVM does not vectorise the loop below with gathers
