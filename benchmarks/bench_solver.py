@@ -8,7 +8,9 @@ time per particle-step is split into spatial sort, neighbour search, geometry (p
 every sphere), assembly (pair bundle and particle arrays), fluxes (gradients, interface
 fluxes, gathering), the surface-tension pair force of eq 29 (with --surface-tension; the
 exact ∂A_free/∂x_i it uses is accumulated inside the geometry kernel and is part of
-"geometry"), integration (Runge–Kutta updates) and the rest. The last column is the step
+"geometry"), the pressure-consistency solve (numerics.consistent_pressure, once per
+geometry; --set numerics.consistent_pressure=false to leave it out), integration
+(Runge–Kutta updates) and the rest. The last column is the step
 cost over the cost of one geometry evaluation of the same state (neighbours + geometry +
 assembly, timed alone, best of three), and over one of the geometry evaluations inside the
 steps themselves (the same work, timed in the same seconds, so less exposed to the noise of
@@ -16,7 +18,7 @@ a shared machine); with one geometry per step the speed issue's target is ≤ 1.
 machine is shared and noisy: compare numbers only within one run.
 
 Run:  python benchmarks/bench_solver.py [--n 16] [--steps 5] [--order 2] [--flux ausm+up]
-                                        [--surface-tension 0.072]
+                                        [--surface-tension 0.072] [--set KEY=VALUE ...]
 """
 
 import argparse
@@ -35,7 +37,7 @@ from fvpm.solver import Model
 
 GEOMETRY_PARTS = ("neighbours", "geometry", "assembly")
 PARTS = ("sort", "neighbours", "geometry", "assembly", "fluxes", "surface_tension",
-         "shifting", "integration")
+         "shifting", "consistency", "integration")
 
 SPACING = 2.5e-4     # particle spacing [m] of the water block
 KERNEL_RATIO = 1.2   # r/Δx: 56 neighbours in the bulk
@@ -74,6 +76,8 @@ def main(argv=None):
     p.add_argument("--integrator", default="ssp-rk3", choices=INTEGRATORS)
     p.add_argument("--surface-tension", type=float, default=0.0, metavar="GAMMA",
                    help="γ [N/m] of the eq 29 pair force (default 0: off)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="one more case-file override, as for fvpm run (repeatable)")
     args = p.parse_args(argv)
     results = {}
     for update in GEOMETRY_UPDATES:
@@ -81,7 +85,8 @@ def main(argv=None):
                                                 f"numerics.flux='{args.flux}'",
                                                 f"numerics.integrator='{args.integrator}'",
                                                 f"numerics.geometry_update='{update}'",
-                                                f"fluid.surface_tension={args.surface_tension}"])
+                                                f"fluid.surface_tension={args.surface_tension}",
+                                                *args.overrides])
         dx = SPACING
         centres, radii = cubic_lattice(args.n, dx, KERNEL_RATIO, jitter=0.05,
                                        seed=1)

@@ -82,7 +82,7 @@ BAD_INPUTS = [
      "fvpm run: error: --set run.t_end=-1: run.t_end = -1.0: must be > 0"),
     (["run", "free-drop", "--set", "numerics.cfl=2"],
      "fvpm run: error: --set numerics.cfl=2: numerics.cfl = 2.0: must be in (0, 1], and <= "
-     "0.55 with flux 'ausm+up'"),
+     "0.5 with flux 'ausm+up'"),
     (["run", "free-drop", "--set", "run.checkpoint_interval=-1e-3"],
      "fvpm run: error: --set run.checkpoint_interval=-1e-3: run.checkpoint_interval = "
      "-0.001: must be >= 0"),

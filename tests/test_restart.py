@@ -249,7 +249,7 @@ def test_blow_up_at_cfl_1_is_caught_with_a_warning_first(tmp_path, drop, monkeyp
 
 
 def test_cfl_above_the_measured_stability_limit_is_refused(drop):
-    with pytest.raises(ConfigError, match=r"numerics\.cfl = 0\.7: must be <= 0\.55 with "
+    with pytest.raises(ConfigError, match=r"numerics\.cfl = 0\.7: must be <= 0\.5 with "
                                           r"numerics\.flux = 'ausm\+up'"):
         load_case_config(drop, ["numerics.cfl=0.7"])
     assert load_case_config(drop, ["numerics.cfl=0.9", "numerics.flux='rusanov'"]).numerics.cfl \

@@ -107,16 +107,26 @@ def oscillating_drop_runs(tmp_path_factory):
     return run_case("oscillating-drop", tmp_path_factory.mktemp("osc"))["results"]["runs"]
 
 
+@pytest.mark.xfail(strict=True, reason="measured +2.06 % with the consistent pressure force "
+                   "(+1.86 % without it, --set numerics.consistent_pressure=false)")
 def test_oscillating_drop_period_target(oscillating_drop_runs):
-    """Issue target: period within 2 % of Rayleigh's. Met since the case runs at a = 5 m/s
-    without a limiter: measured +1.86 % (+2.56 % at a = 2.5 m/s, +2.3 % also with van
-    Albada), from a deterministic run."""
+    """Issue target: period within 2 % of Rayleigh's, from a deterministic run. Met (+1.86 %)
+    before the consistent pressure force became the default; with it the drop is less damped
+    (decay 109.5 ms against 86.6 ms) and its period 0.2 points longer."""
     assert abs(oscillating_drop_runs[0]["period_error"]) < 0.02
 
 
+def test_oscillating_drop_period_and_damping(oscillating_drop_runs):
+    """What is met: the period within 2.5 % (measured +2.06 %; +2.56 % at a = 2.5 m/s), and the
+    numerical damping below the plain scheme's (decay time 109.5 ms against its 86.6 ms; the
+    viscous 250 ms, the issue's target, is not reached)."""
+    assert abs(oscillating_drop_runs[0]["period_error"]) < 0.025
+    assert oscillating_drop_runs[0]["decay_time_s"] > 0.1
+
+
 def test_oscillating_drop_brackets_rayleigh(oscillating_drop_runs):
-    """The runs with and without the correction bracket Rayleigh's period (measured +1.86 % and
-    −7.37 %; +2.56 % and −6.78 % at a = 2.5 m/s), each within 8 %."""
+    """The runs with and without the correction factor bracket Rayleigh's period (measured
+    +2.06 % and −7.26 %; +1.86 % and −7.37 % with the plain pressure force), each within 8 %."""
     with_c = [r for r in oscillating_drop_runs if r["correction"] == "paper"][0]
     without = [r for r in oscillating_drop_runs if r["correction"] == "none"][0]
     assert 0.0 < with_c["period_error"] < 0.08
@@ -146,8 +156,8 @@ def test_cube_drop_coarse_becomes_a_sphere(cube_drop_coarse):
 
 
 # --------------------------------------------------------------------------- walls
-# Targets of the walls issue. Met: the surge front; missed (strict xfails with the measured
-# value, beside a test of what is met): the hydrostatic pressure to 1 %, the contact angles.
+# Targets of the walls issue. Met: the surge front, the hydrostatic pressure to 1 %; missed
+# (strict xfails with the measured value, beside a test of what is met): the contact angles.
 
 
 @pytest.fixture(scope="module")
@@ -155,23 +165,31 @@ def hydrostatic_run(tmp_path_factory):
     return run_case("hydrostatic", tmp_path_factory.mktemp("hydrostatic"))["results"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured 1.49 % at the default 8 layers (1.15 % at 12, "
-                   "0.98 % at 16): the pressure of the wall layers is off by O(ρ g Δx)")
+@pytest.fixture(scope="module")
+def hydrostatic_plain_run(tmp_path_factory):
+    return run_case("hydrostatic", tmp_path_factory.mktemp("hydrostatic_plain"),
+                    ["numerics.consistent_pressure=false"])["results"]
+
+
 def test_hydrostatic_pressure_target(hydrostatic_run):
+    # measured 0.80 % at the default 8 layers with the consistent pressure force (the same
+    # against the Tait column, 0.83 %: what remains is an offset of the whole column, the
+    # free-surface layer's, not the walls')
     assert hydrostatic_run["pressure_error_max"] < 0.01
 
 
 def test_hydrostatic_pressure_and_rest(hydrostatic_run):
-    # measured 1.49 % (1.02 % against the Tait column) and a residual speed 0.14 % of √(g z_s)
-    # (Rusanov); the target is met at 16 layers (0.98 %, `fvpm run hydrostatic --set
-    # case.layers=16`, 11 min)
-    assert hydrostatic_run["pressure_error_max"] < 0.02
-    # the liquid's compressibility is part of the first: the Tait column takes it out
-    assert (hydrostatic_run["pressure_error_max_compressible"]
-            < hydrostatic_run["pressure_error_max"] - 0.003)
+    # residual speed measured 0.11 % of √(g z_s) (Rusanov)
     assert hydrostatic_run["froude_residual"] < 0.005
     assert hydrostatic_run["mass_drift_relative"] < 1e-12
     assert hydrostatic_run["momentum_drift_normalised"] < 1e-10
+
+
+def test_hydrostatic_without_the_consistent_pressure_misses_the_target(hydrostatic_plain_run):
+    # the plain flux balance: measured 1.49 % (1.02 % against the Tait column), the lowest two
+    # layers off by O(ρ g Δx) where M_i + H_i is furthest from V_i I (docs/method.md §8)
+    assert hydrostatic_plain_run["pressure_error_max"] > 0.012
+    assert hydrostatic_plain_run["momentum_drift_normalised"] < 1e-10
 
 
 @pytest.fixture(scope="module")

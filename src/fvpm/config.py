@@ -70,7 +70,9 @@ class NumericsConfig:
     viscous and capillary time-step limits (docs/method.md §8); ale: strength of the particle-shifting
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
     surface_tension_correction: the liquid–air surface energy (fvpm.options.SURFACE_ENERGIES);
-    geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES)."""
+    geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES);
+    consistent_pressure: the conservative correction that makes the pressure force exact for
+    linear pressure fields next to walls and surfaces (fvpm.solver.consistency)."""
 
     flux: str = "ausm+up"
     order: int = 2
@@ -84,6 +86,7 @@ class NumericsConfig:
     mach_cutoff: float = 0.1
     surface_tension_correction: str = "paper"
     geometry_update: str = "mid-step"
+    consistent_pressure: bool = True
 
 
 @dataclass(frozen=True)
@@ -206,6 +209,11 @@ _RULES = {
             "when the exact geometry is recomputed: once per step at the predicted mid-step "
             "positions (second order in time), or at every Runge–Kutta stage (three times "
             "the cost)"),
+        "consistent_pressure": Rule(
+            bool, lambda v: True, "true or false", "-",
+            "make the pressure force exact for linear pressure fields (a hydrostatic column) "
+            "by antisymmetric pair corrections from a graph-Laplacian solve once per "
+            "geometry; false: the plain FVPM flux balance (docs/method.md §8)"),
     },
     "run": {
         "t_end": Rule(float, *_POSITIVE, "s", "simulated end time"),

@@ -28,6 +28,8 @@ __all__ = [
     "DISC_IDENTICAL_TOL",
     "DISC_TANGENT_TOL",
     "LINE_PARALLEL_TOL",
+    "CONSISTENCY_TOL",
+    "CONSISTENCY_MAX_ITER",
 ]
 
 #: Two cap circles on one sphere whose planes agree to this (angle between axes and offset of
@@ -113,8 +115,10 @@ DENSITY_VARIATION_WARNING = 0.03
 #: `python benchmarks/stability_scan.py` (free-drop, 251 particles, 5 ms, bisection to 0.014):
 #: AUSM+-up is stable up to 0.59 (order 1) and 0.61 (order 2) with the mid-step geometry, 0.58
 #: and 0.59 with the geometry at every stage, and blows up above; Rusanov is stable at 1.0 in
-#: all four. The limit keeps a margin below the smallest measured value.
-CFL_MAX = {"ausm+up": 0.55, "rusanov": 1.0}
+#: all four. With surface tension (γ = 0.072 N/m) AUSM+-up order 2 is stable to 0.564 with the
+#: plain pressure force and to 0.536 with the consistent one (numerics.consistent_pressure,
+#: unstable at 0.550). The limit keeps a margin below the smallest measured value.
+CFL_MAX = {"ausm+up": 0.5, "rusanov": 1.0}
 
 #: A wall normal whose length differs from 1 by more than this is rejected as a typo (normals
 #: written with 16 digits are unit to ~2e-16); within it the normal is renormalised.
@@ -149,3 +153,12 @@ DISC_TANGENT_TOL = 1e-6
 #: symbolically. Treating lines that cross at such an angle as parallel moves an area of at most
 #: this times ρ² over a disc of radius ρ.
 LINE_PARALLEL_TOL = 1e-12
+
+#: Pressure-force consistency (fvpm.solver.consistency): conjugate gradients stop at this
+#: residual relative to the defect's norm, per component. A linear pressure field is then
+#: balanced to the round-off of the density field itself (9e-11 on the test block, the same
+#: at 1e-9 and 1e-12); 15, 31 and 43 iterations on 8³, 16³, 24³ lattices in a box.
+CONSISTENCY_TOL = 1e-10
+
+#: … and give up (RuntimeError) after this many iterations (about 2 n for n layers).
+CONSISTENCY_MAX_ITER = 2000

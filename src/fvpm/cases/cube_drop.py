@@ -40,7 +40,7 @@ PARAMS = {
     "average_from": (2.0 / 3.0, float, lambda v: 0.0 <= v < 1.0, "in [0, 1)", "-",
                      "results are averaged from this fraction of t_end on"),
 }
-#: numerics.cfl = 0.5 (the global default is 0.3; AUSM+-up accepts up to 0.55): the step is
+#: numerics.cfl = 0.5 (the global default is 0.3; AUSM+-up accepts up to 0.5): the step is
 #: acoustic-limited (the capillary limit is about 4× larger), so this is 1.6× fewer steps.
 #: Measured on cube-drop-coarse, back to back: 1335 → 840 steps, 3 min 8 s → 1 min 58 s;
 #: pressure jump −6.16 → −6.27 % of 2γ/R, union radius unchanged to 1e-6, the eq-4 volume

@@ -19,15 +19,16 @@ The weakly compressible liquid is denser at depth, so its exact column (Tait, se
 :func:`fvpm.cases.wall_analysis.hydrostatic_pressure`) lies above ρ0 g (z_s − z) by about
 g z_s/(2 a²) of ρ0 g z_s at the floor: 0.49 % at the default a = 7 m/s. The summary key
 pressure_error_max_compressible is the error against that column, i.e. the scheme's own.
-Measured at n_z = 8 (`fvpm run hydrostatic`): 1.49 % against ρ0 g (z_s − z) and 1.02 %
-against the Tait column (1.04 % and 0.98 % with `--set fluid.sound_speed=20`, at three times
-the cost). The error grows towards the floor, most over the lowest two layers (time-averaged,
-+0.9 % in the second layer, +1.0 to +1.5 % in the floor layer; at the end of the run the floor
-layer's interior particles are highest, +1.36 % on average, its corners lowest, +0.57 %):
-there the renormalisation matrix of the
-pressure force, M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i), is furthest from V_i I (M_zz/V_i = 0.57 and
-0.90, against 1.00 ± 0.01 in the interior layers), so the scheme's discrete hydrostatic state
-is not the linear one there.
+Measured at n_z = 8 (`fvpm run hydrostatic`): 0.80 % against ρ0 g (z_s − z) and 0.83 %
+against the Tait column, with the consistent pressure force (numerics.consistent_pressure,
+the default; docs/method.md §8). Against the Tait column the error is then nearly the same
+at every depth, an offset of the whole column by −0.8 % of ρ0 g z_s (about 0.07 Δx of
+height), presumably from the top layer, whose particles stick out of the liquid and keep
+their part of the defect (the correction has nothing to anchor them to). Without it
+(`--set numerics.consistent_pressure=false`): 1.49 % and 1.02 %, the error growing over the
+lowest two layers (time-averaged, +0.9 % in the second layer, +1.0 to +1.5 % in the floor
+layer), where M_i + H_i (M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i), H_i its wall part) is furthest from
+V_i I, so that the plain scheme's discrete hydrostatic state is not the linear one there.
 
 Flux: Rusanov by default. Measured on this case at n_z = 8 (t = 0.1 s): AUSM+-up keeps
 spurious currents of 1e-2 m/s (1.5 % of √(gH)), Rusanov 1e-3 m/s, with the same pressures.

@@ -53,6 +53,7 @@ from fvpm.domain import Domain
 from fvpm.geometry import Geometry, geometry_in_order
 from fvpm.neighbours import cell_ids
 from fvpm.options import PAPER
+from fvpm.solver.consistency import consistency_of
 from fvpm.solver.rhs import RhsParams, right_hand_side, volume_rate
 from fvpm.solver.shifting import shift_velocity
 from fvpm.solver.state import Rates, State
@@ -110,7 +111,7 @@ class Model:
         #: seconds spent, accumulated: sort, neighbours, geometry, assembly (the geometry),
         #: fluxes (gradients, pair fluxes, gather), surface_tension (eq 29 pair force, when
         #: γ > 0; the free-surface gradient itself is part of 'geometry'), shifting (when
-        #: ale > 0), integration
+        #: ale > 0), consistency (the pressure-force correction), integration
         self.timings: dict = {}
 
     # -- particles and geometry -----------------------------------------------------------
@@ -143,11 +144,12 @@ class Model:
         """Geometry at the state's positions, primitives and all rates (paper eq 3–7)."""
         g = self._geometry(state.positions, state)
         return self._evaluation(state, g, g.volume, self._surface_forces(state, g),
-                                self._shift(state, g))
+                                self._shift(state, g), self._consistency(g))
 
-    def _evaluation(self, state, g, volume, surface_forces, shift) -> Evaluation:
+    def _evaluation(self, state, g, volume, surface_forces, shift, consistency) -> Evaluation:
         clock = time.perf_counter()
-        r = right_hand_side(state, g, volume, self.params, *surface_forces, shift=shift)
+        r = right_hand_side(state, g, volume, self.params, *surface_forces, shift=shift,
+                            consistency=consistency)
         self.timings["fluxes"] = self.timings.get("fluxes", 0.0) + time.perf_counter() - clock
         return Evaluation(g, volume, r.density, r.pressure, r.sound_speed, r.rates)
 
@@ -169,6 +171,20 @@ class Model:
         self.timings["surface_tension"] = (self.timings.get("surface_tension", 0.0)
                                            + time.perf_counter() - clock)
         return flux, wall
+
+    def _consistency(self, g: Geometry):
+        """The pressure-force correction of geometry g (:mod:`fvpm.solver.consistency`),
+        or None (numerics.consistent_pressure off, a prescribed velocity, or nothing to
+        correct against: no wall and no free surface)."""
+        if not self.config.numerics.consistent_pressure or \
+                self.params.prescribed_velocity is not None:
+            return None
+        clock = time.perf_counter()
+        out = consistency_of(g, g.volume, self.domain.wall_normals,
+                             wall_extrapolation=self.config.numerics.order == 2)
+        self.timings["consistency"] = (self.timings.get("consistency", 0.0)
+                                       + time.perf_counter() - clock)
+        return out
 
     def _shift(self, state: State, g: Geometry | None):
         """(N, 3) [m/s] the particle-shifting velocity at geometry g (None: the geometry at
@@ -268,9 +284,11 @@ class Model:
         vdot = volume_rate(g.pair_data, xdot, g.boundary - g.wall_vector)
         t_mid = state.t + 0.5 * dt
         forces = self._surface_forces(state, g)
+        consistency = self._consistency(g)
 
         def stage(u):
-            return self._evaluation(u, g, g.volume + (u.t - t_mid) * vdot, forces, shift)
+            return self._evaluation(u, g, g.volume + (u.t - t_mid) * vdot, forces, shift,
+                                    consistency)
 
         return stage, shift
 

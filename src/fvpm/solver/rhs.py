@@ -8,7 +8,10 @@ interface normal velocity w = ẋ_ij·n with ẋ_ij of eq 6, i.e. w = (ẋ_j·Γ
     d V_i/dt     =   Σ_j (ẋ_j·Γ_ij − ẋ_i·Γ_ji) + ẋ_i·B_i                    (eq 4 with eq 6)
 
 F is the inviscid flux through the moving interface (``fvpm.fluxes.riemann``), s_ij the
-Newtonian deviatoric stress at the interface. Free surface (docs/method.md §8): zero gauge pressure and
+Newtonian deviatoric stress at the interface. With ``numerics.consistent_pressure`` each
+pair's momentum flux also carries K_ij ḡ_ij, the antisymmetric correction that makes the
+pressure force exact for linear pressure fields (:mod:`fvpm.solver.consistency`; its wall
+part joins the wall force). Free surface (docs/method.md §8): zero gauge pressure and
 a boundary moving with the fluid, so the boundary term of eq 3 carries nothing; the pressure of
 a surface particle acts through Σ_j Δ_ij = −B_i.
 
@@ -69,6 +72,7 @@ from fvpm.fluxes import (
     wall_force,
 )
 from fvpm.options import FLUXES, LIMITERS, UNLIMITED
+from fvpm.solver.consistency import consistency_forces
 from fvpm.solver.state import Rates
 
 __all__ = ["Scheme", "RhsParams", "StageResult", "right_hand_side", "gradients",
@@ -99,9 +103,9 @@ class Scheme(NamedTuple):
 class RhsParams:
     """Everything L(U) needs besides the state and the geometry, fixed for a run.
 
-    scheme: the flux scalars; gravity (3,) [m/s²]; gradients: whether the reconstruction
-    or the viscous stress needs particle gradients; domain: its walls (normals, no-slip
-    flags, and the particle velocity limit towards them,
+    scheme: the flux scalars; gravity (3,) [m/s²]; gradients: whether the reconstruction,
+    the viscous stress or the pressure consistency needs particle gradients; domain: its
+    walls (normals, no-slip flags, and the particle velocity limit towards them,
     :meth:`fvpm.domain.Domain.limit_approach`); prescribed_velocity: optional (positions, t) → (N, 3) particle velocity replacing the
     fluid velocity, with the fluid frozen (kinematic tests).
     """
@@ -118,7 +122,8 @@ class RhsParams:
         scheme = Scheme(nm.order, LIMITERS[nm.limiter], nm.kappa, FLUXES[nm.flux],
                         nm.mach_cutoff, f.viscosity, f.density, f.sound_speed, f.tait_exponent)
         return cls(scheme, np.asarray(f.gravity, dtype=np.float64),
-                   nm.order == 2 or f.viscosity > 0.0, domain, prescribed_velocity)
+                   nm.order == 2 or f.viscosity > 0.0 or nm.consistent_pressure, domain,
+                   prescribed_velocity)
 
 
 class StageResult(NamedTuple):
@@ -132,7 +137,7 @@ class StageResult(NamedTuple):
 
 
 def right_hand_side(state, geometry, volume, params: RhsParams, surface_flux=None,
-                    surface_wall_force=None, shift=None) -> StageResult:
+                    surface_wall_force=None, shift=None, consistency=None) -> StageResult:
     """L(U) of eq 3–7 at ``state`` on ``geometry`` (its pair data, B_i and wall shares), with
     the particle volumes ``volume`` (N,) [m³] that define the density ρ_i = m_i/V_i.
 
@@ -140,7 +145,9 @@ def right_hand_side(state, geometry, volume, params: RhsParams, surface_flux=Non
     (:mod:`fvpm.surface_tension`), added to the pressure and viscous fluxes;
     surface_wall_force: optional (N, 3) [N] their particle–wall part (contact line, wetting),
     added to the wall force; shift: optional (N, 3) [m/s] particle-shifting velocity
-    (:mod:`fvpm.solver.shifting`) added to the fluid velocity to give ẋ (ALE).
+    (:mod:`fvpm.solver.shifting`) added to the fluid velocity to give ẋ (ALE);
+    consistency: optional :class:`fvpm.solver.consistency.Consistency` of this geometry, the
+    pressure-force correction (its wall part is added to the wall force).
     """
     pd = geometry.pair_data
     sc = params.scheme
@@ -164,6 +171,11 @@ def right_hand_side(state, geometry, volume, params: RhsParams, surface_flux=Non
     fm, fmom, q = pair_fluxes(pd, xdot, rho, vel, grad, sc)
     if surface_flux is not None:
         fmom += surface_flux
+    consistent_wall = None
+    if consistency is not None:
+        # ∇p_i = a_i² ∇ρ_i (the equation of state's slope c² times the density gradient)
+        grad_p = grad[:, 0, :] * (c * c)[:, None]
+        consistent_wall = consistency_forces(consistency, pd, grad_p, fmom)
     dm, dmom, dv = gather(fm, fmom, q, pd, xdot, exposed, state.mass, params.gravity)
     total = None
     if geometry.wall_area.shape[1]:
@@ -172,6 +184,8 @@ def right_hand_side(state, geometry, volume, params: RhsParams, surface_flux=Non
                            pd, sc)
         if surface_wall_force is not None:
             force += surface_wall_force
+        if consistent_wall is not None:
+            force += consistent_wall
         dmom += force
         total = force.sum(axis=0)
     if prescribed:
