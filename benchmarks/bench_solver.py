@@ -9,7 +9,8 @@ every sphere), assembly (pair bundle and particle arrays), fluxes (gradients, in
 fluxes, gathering), the surface-tension pair force of eq 29 (with --surface-tension; the
 exact ∂A_free/∂x_i it uses is accumulated inside the geometry kernel and is part of
 "geometry"), the pressure-consistency solve (numerics.consistent_pressure, once per
-geometry; --set numerics.consistent_pressure=false to leave it out), integration
+geometry; the block has no walls, so only with --set numerics.consistent_pressure=always),
+integration
 (Runge–Kutta updates) and the rest. The last column is the step
 cost over the cost of one geometry evaluation of the same state (neighbours + geometry +
 assembly, timed alone, best of three), and over one of the geometry evaluations inside the

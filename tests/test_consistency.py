@@ -25,13 +25,13 @@ def open_box_block(n=5, jitter=0.05, seed=3):
     return np.ascontiguousarray(pos), np.full(len(pos), 1.2 * DX), Domain.open().with_walls(pts, nrm)
 
 
-def rates_of_a_linear_pressure(consistent, flux, order=2):
+def rates_of_a_linear_pressure(mode, flux, order=2):
     """Momentum rates of the block at rest, without gravity, with ρ (so p) linear in x."""
     pos, radii, dom = open_box_block()
     cfg = build_config("test", {}, {}, base={
         "fluid": {"sound_speed": A0, "tait_exponent": 1.0, "viscosity": 0.0},
         "numerics": {"order": order, "limiter": "none", "flux": flux,
-                     "consistent_pressure": consistent},
+                     "consistent_pressure": mode},
         "run": {"t_end": 1e-3, "output_interval": 1e-3}})
     rho = RHO0 + (pos - pos.mean(axis=0)) @ GRAD_RHO
     state = fluid_state(pos, radii, rho, np.zeros_like(pos), dom)
@@ -45,7 +45,7 @@ def test_a_linear_pressure_is_balanced_exactly_next_to_walls(flux, order):
     # (all but the top layer: 100 of 125, 73 of them with a wall face) must feel it. Order 1
     # has the midpoint pressure at the pairs too (the mean of a linear field) but the
     # particle's own at the walls (no extrapolation), so another defect
-    ev, exact = rates_of_a_linear_pressure(True, flux, order)
+    ev, exact = rates_of_a_linear_pressure("walls", flux, order)
     inner = ev.geometry.exposed_area == 0.0
     assert inner.sum() == 100
     scale = np.abs(exact).max()
@@ -57,7 +57,7 @@ def test_a_linear_pressure_is_balanced_exactly_next_to_walls(flux, order):
 
 def test_without_the_correction_the_wall_layers_are_out_of_balance():
     # the plain flux balance: the same field pushes the wall layers by several % of V ∇p
-    ev, exact = rates_of_a_linear_pressure(False, "ausm+up")
+    ev, exact = rates_of_a_linear_pressure("off", "ausm+up")
     inner = ev.geometry.exposed_area == 0.0
     err = np.abs(ev.rates.momentum - exact)[inner].max() / np.abs(exact).max()
     assert err > 0.02                 # measured 0.13

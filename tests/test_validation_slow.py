@@ -107,26 +107,16 @@ def oscillating_drop_runs(tmp_path_factory):
     return run_case("oscillating-drop", tmp_path_factory.mktemp("osc"))["results"]["runs"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured +2.06 % with the consistent pressure force "
-                   "(+1.86 % without it, --set numerics.consistent_pressure=false)")
 def test_oscillating_drop_period_target(oscillating_drop_runs):
-    """Issue target: period within 2 % of Rayleigh's, from a deterministic run. Met (+1.86 %)
-    before the consistent pressure force became the default; with it the drop is less damped
-    (decay 109.5 ms against 86.6 ms) and its period 0.2 points longer."""
+    """Issue target: period within 2 % of Rayleigh's. Met since the case runs at a = 5 m/s
+    without a limiter: measured +1.86 % (+2.56 % at a = 2.5 m/s, +2.3 % also with van
+    Albada; +2.06 % with numerics.consistent_pressure = "always"), from a deterministic run."""
     assert abs(oscillating_drop_runs[0]["period_error"]) < 0.02
 
 
-def test_oscillating_drop_period_and_damping(oscillating_drop_runs):
-    """What is met: the period within 2.5 % (measured +2.06 %; +2.56 % at a = 2.5 m/s), and the
-    numerical damping below the plain scheme's (decay time 109.5 ms against its 86.6 ms; the
-    viscous 250 ms, the issue's target, is not reached)."""
-    assert abs(oscillating_drop_runs[0]["period_error"]) < 0.025
-    assert oscillating_drop_runs[0]["decay_time_s"] > 0.1
-
-
 def test_oscillating_drop_brackets_rayleigh(oscillating_drop_runs):
-    """The runs with and without the correction factor bracket Rayleigh's period (measured
-    +2.06 % and −7.26 %; +1.86 % and −7.37 % with the plain pressure force), each within 8 %."""
+    """The runs with and without the correction bracket Rayleigh's period (measured +1.86 % and
+    −7.37 %; +2.56 % and −6.78 % at a = 2.5 m/s), each within 8 %."""
     with_c = [r for r in oscillating_drop_runs if r["correction"] == "paper"][0]
     without = [r for r in oscillating_drop_runs if r["correction"] == "none"][0]
     assert 0.0 < with_c["period_error"] < 0.08
@@ -168,7 +158,7 @@ def hydrostatic_run(tmp_path_factory):
 @pytest.fixture(scope="module")
 def hydrostatic_plain_run(tmp_path_factory):
     return run_case("hydrostatic", tmp_path_factory.mktemp("hydrostatic_plain"),
-                    ["numerics.consistent_pressure=false"])["results"]
+                    ["numerics.consistent_pressure='off'"])["results"]
 
 
 def test_hydrostatic_pressure_target(hydrostatic_run):

@@ -36,6 +36,7 @@ from fvpm.options import (
     GEOMETRY_UPDATES,
     INTEGRATORS,
     LIMITERS,
+    PRESSURE_CONSISTENCY,
     SURFACE_ENERGIES,
     UNLIMITED,
 )
@@ -71,8 +72,8 @@ class NumericsConfig:
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
     surface_tension_correction: the liquid–air surface energy (fvpm.options.SURFACE_ENERGIES);
     geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES);
-    consistent_pressure: the conservative correction that makes the pressure force exact for
-    linear pressure fields next to walls and surfaces (fvpm.solver.consistency)."""
+    consistent_pressure: where the conservative correction makes the pressure force exact for
+    linear pressure fields (fvpm.options.PRESSURE_CONSISTENCY, fvpm.solver.consistency)."""
 
     flux: str = "ausm+up"
     order: int = 2
@@ -86,7 +87,7 @@ class NumericsConfig:
     mach_cutoff: float = 0.1
     surface_tension_correction: str = "paper"
     geometry_update: str = "mid-step"
-    consistent_pressure: bool = True
+    consistent_pressure: str = "walls"
 
 
 @dataclass(frozen=True)
@@ -210,10 +211,11 @@ _RULES = {
             "positions (second order in time), or at every Runge–Kutta stage (three times "
             "the cost)"),
         "consistent_pressure": Rule(
-            bool, lambda v: True, "true or false", "-",
-            "make the pressure force exact for linear pressure fields (a hydrostatic column) "
-            "by antisymmetric pair corrections from a graph-Laplacian solve once per "
-            "geometry; false: the plain FVPM flux balance (docs/method.md §8)"),
+            str, *_one_of(PRESSURE_CONSISTENCY), "-",
+            "where the pressure force is made exact for linear pressure fields (a hydrostatic "
+            "column) by antisymmetric pair corrections from a graph-Laplacian solve once per "
+            "geometry: 'walls' in domains with walls, 'always' also in free-surface flows, "
+            "'off' the plain FVPM flux balance (docs/method.md §8)"),
     },
     "run": {
         "t_end": Rule(float, *_POSITIVE, "s", "simulated end time"),

@@ -116,8 +116,8 @@ DENSITY_VARIATION_WARNING = 0.03
 #: AUSM+-up is stable up to 0.59 (order 1) and 0.61 (order 2) with the mid-step geometry, 0.58
 #: and 0.59 with the geometry at every stage, and blows up above; Rusanov is stable at 1.0 in
 #: all four. With surface tension (γ = 0.072 N/m) AUSM+-up order 2 is stable to 0.564 with the
-#: plain pressure force and to 0.536 with the consistent one (numerics.consistent_pressure,
-#: unstable at 0.550). The limit keeps a margin below the smallest measured value.
+#: plain pressure force and to 0.536 with the consistent one (numerics.consistent_pressure =
+#: "always", unstable at 0.550). The limit keeps a margin below the smallest measured value.
 CFL_MAX = {"ausm+up": 0.5, "rusanov": 1.0}
 
 #: A wall normal whose length differs from 1 by more than this is rejected as a typo (normals
@@ -155,9 +155,9 @@ DISC_TANGENT_TOL = 1e-6
 LINE_PARALLEL_TOL = 1e-12
 
 #: Pressure-force consistency (fvpm.solver.consistency): conjugate gradients stop at this
-#: residual relative to the defect's norm, per component. A linear pressure field is then
+#: residual relative to the norm of the defect's largest component, in every component. A linear pressure field is then
 #: balanced to the round-off of the density field itself (9e-11 on the test block, the same
-#: at 1e-9 and 1e-12); 15, 31 and 43 iterations on 8³, 16³, 24³ lattices in a box.
+#: at 1e-9 and 1e-12); 14, 27 and 41 iterations on 8³, 16³, 24³ lattices in a box.
 CONSISTENCY_TOL = 1e-10
 
 #: … and give up (RuntimeError) after this many iterations (about 2 n for n layers).

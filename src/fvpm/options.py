@@ -6,7 +6,7 @@ elsewhere.
 """
 
 __all__ = ["FLUXES", "LIMITERS", "UNLIMITED", "INTEGRATORS", "GEOMETRY_UPDATES",
-           "SURFACE_ENERGIES", "PAPER"]
+           "SURFACE_ENERGIES", "PAPER", "PRESSURE_CONSISTENCY"]
 
 #: Interface flux (numerics.flux) → kernel code: AUSM+-up (Liou 2006) or Rusanov.
 FLUXES = {"ausm+up": 0, "rusanov": 1}
@@ -30,3 +30,10 @@ GEOMETRY_UPDATES = ("mid-step", "every-stage")
 SURFACE_ENERGIES = ("paper", "none")
 PAPER = SURFACE_ENERGIES[0]
 
+
+#: Where the pressure force is made consistent for linear pressure fields
+#: (numerics.consistent_pressure, fvpm.solver.consistency): "walls" (default) in every domain
+#: with a wall; "always", also in free-surface flows without walls; "off", the plain FVPM flux
+#: balance. "walls" because the defect it removes is large only next to walls; in free drops
+#: the correction lowers the stability limit (the 5864-particle cube drop failed at CFL 0.5).
+PRESSURE_CONSISTENCY = ("walls", "always", "off")

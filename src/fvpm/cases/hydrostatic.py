@@ -20,12 +20,12 @@ The weakly compressible liquid is denser at depth, so its exact column (Tait, se
 g z_s/(2 a²) of ρ0 g z_s at the floor: 0.49 % at the default a = 7 m/s. The summary key
 pressure_error_max_compressible is the error against that column, i.e. the scheme's own.
 Measured at n_z = 8 (`fvpm run hydrostatic`): 0.80 % against ρ0 g (z_s − z) and 0.83 %
-against the Tait column, with the consistent pressure force (numerics.consistent_pressure,
-the default; docs/method.md §8). Against the Tait column the error is then nearly the same
+against the Tait column, with the consistent pressure force (numerics.consistent_pressure =
+"walls", the default; docs/method.md §8). Against the Tait column the error is then nearly the same
 at every depth, an offset of the whole column by −0.8 % of ρ0 g z_s (about 0.07 Δx of
 height), presumably from the top layer, whose particles stick out of the liquid and keep
 their part of the defect (the correction has nothing to anchor them to). Without it
-(`--set numerics.consistent_pressure=false`): 1.49 % and 1.02 %, the error growing over the
+(`--set numerics.consistent_pressure=off`): 1.49 % and 1.02 %, the error growing over the
 lowest two layers (time-averaged, +0.9 % in the second layer, +1.0 to +1.5 % in the floor
 layer), where M_i + H_i (M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i), H_i its wall part) is furthest from
 V_i I, so that the plain scheme's discrete hydrostatic state is not the linear one there.

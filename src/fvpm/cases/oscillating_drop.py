@@ -15,18 +15,19 @@ numerics.surface_tension_correction, the configured one first.
 Sound speed: a = 5 m/s, so that the Laplace pressure compresses the drop by Δp/(ρ0 a²) = 0.6 %
 (the usual weakly compressible bound is 1 %; a = 2.5 m/s gave 2.3 %). Measured at R/Δx = 5
 without a limiter (`fvpm run oscillating-drop`, and the same with `--set
-fluid.sound_speed=2.5`), with the plain pressure force: period +1.86 % of Rayleigh's at
+fluid.sound_speed=2.5`), with the plain pressure force (the default here: no walls): period +1.86 % of Rayleigh's at
 a = 5 m/s against +2.56 % at 2.5, decay time 86.6 against 68.0 ms, at twice the steps. With
-the consistent pressure force (numerics.consistent_pressure, the default): period +2.06 %,
-decay time 109.5 ms.
+the pressure force made consistent in the drop too (`--set
+numerics.consistent_pressure=always`; the default corrects only domains with walls): period
++2.06 %, decay time 109.5 ms.
 
 Limiter: none (the flow is smooth). The scheme's own damping is what hides the viscous decay:
 the inviscid drop at R/Δx = 5 loses 17.0 % of its amplitude per period with the van Albada
 limiter and 7.8 % without (20.2 % and 11.2 % at a = 2.5 m/s; benchmarks/dissipation_scan.py,
 plain pressure force), so half of it is the limiter clipping the smooth extrema of the
-oscillation; with the consistent pressure force 5.5 %. With the viscosity that makes R²/(5ν)
-three periods, the fitted decay time is 3.8 % below R²/(5ν) (6.4 % with the plain pressure
-force).
+oscillation; 5.5 % with numerics.consistent_pressure = "always". With the viscosity that
+makes R²/(5ν) three periods, the fitted decay time is 6.4 % below R²/(5ν) (3.8 % with
+"always").
 """
 
 from pathlib import Path

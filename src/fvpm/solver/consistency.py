@@ -34,10 +34,12 @@ does not have. Without any wall or exposed particle (a periodic box) the system 
 and no correction is made.
 
 The system is solved by conjugate gradients with a diagonal preconditioner (Jacobi), to a
-residual of CONSISTENCY_TOL relative to the defect, from zero at every geometry (so a restarted
-run is bitwise the run it continues). Φ depends only on the geometry and the volumes, so it is
-computed once per geometry (once per time step with ``numerics.geometry_update = "mid-step"``)
-and every stage multiplies it by its own pressure gradients.
+residual of CONSISTENCY_TOL relative to the defect's largest component, from zero at every
+geometry (so a restarted run is bitwise the run it continues: starting from the last step's
+Φ saved only 10 % of the iterations on the oscillating drop, 11.5 against 12.7). Φ depends
+only on the geometry and the volumes, so it is computed once per geometry (once per time
+step with ``numerics.geometry_update = "mid-step"``) and every stage multiplies it by its
+own pressure gradients.
 """
 
 from typing import NamedTuple
@@ -163,12 +165,13 @@ def _dots(a, b, out):
 @njit(cache=True)
 def _cg(pd, free, b):
     """Jacobi-preconditioned conjugate gradients for L Φ = b (N, 9) on the free particles,
-    the 9 columns side by side. Returns (Φ, iterations), iterations −1 if CONSISTENCY_TOL was
-    not reached in CONSISTENCY_MAX_ITER (a status, not an exception, inside the kernel)."""
+    the 9 columns side by side, from Φ = 0. Returns (Φ, iterations), iterations −1 if
+    CONSISTENCY_TOL (relative to the largest column of b) was not reached in
+    CONSISTENCY_MAX_ITER (a status, not an exception, inside the kernel)."""
     n, k = b.shape
     nbr, off, diag = _operator(pd, free)
     x = np.zeros((n, k))
-    r = np.zeros((n, k))
+    r = np.zeros((n, k))                   # the residual b − L·0: b on the free particles
     for i in range(n):
         if free[i]:
             for c in range(k):
@@ -187,8 +190,13 @@ def _cg(pd, free, b):
     target = np.zeros(k)
     _dots(r, z, rz)
     _dots(r, r, rr)
+    # every column to CONSISTENCY_TOL of the largest one (the defect's scale, ~V_i): a column
+    # that is zero up to round-off (an off-diagonal entry on a lattice) is not chased further
+    scale = 0.0
     for c in range(k):
-        target[c] = CONSISTENCY_TOL * CONSISTENCY_TOL * rr[c]
+        scale = max(scale, rr[c])
+    for c in range(k):
+        target[c] = CONSISTENCY_TOL * CONSISTENCY_TOL * scale
     for it in range(CONSISTENCY_MAX_ITER + 1):
         done = True
         for c in range(k):

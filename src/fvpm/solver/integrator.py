@@ -174,10 +174,9 @@ class Model:
 
     def _consistency(self, g: Geometry):
         """The pressure-force correction of geometry g (:mod:`fvpm.solver.consistency`),
-        or None (numerics.consistent_pressure off, a prescribed velocity, or nothing to
-        correct against: no wall and no free surface)."""
-        if not self.config.numerics.consistent_pressure or \
-                self.params.prescribed_velocity is not None:
+        or None (numerics.consistent_pressure "off", or "walls" without walls, a prescribed
+        velocity, or nothing to correct against: no wall and no free surface)."""
+        if not self.params.consistent_pressure or self.params.prescribed_velocity is not None:
             return None
         clock = time.perf_counter()
         out = consistency_of(g, g.volume, self.domain.wall_normals,

@@ -71,7 +71,7 @@ from fvpm.fluxes import (
     tait_sound_speed,
     wall_force,
 )
-from fvpm.options import FLUXES, LIMITERS, UNLIMITED
+from fvpm.options import FLUXES, LIMITERS, PRESSURE_CONSISTENCY, UNLIMITED
 from fvpm.solver.consistency import consistency_forces
 from fvpm.solver.state import Rates
 
@@ -81,6 +81,7 @@ __all__ = ["Scheme", "RhsParams", "StageResult", "right_hand_side", "gradients",
 FLUX_RUSANOV = FLUXES["rusanov"]
 LIMITER_MINMOD = LIMITERS["minmod"]
 LIMITER_NONE = LIMITERS[UNLIMITED]
+CONSISTENT_AT_WALLS, CONSISTENT_ALWAYS, _ = PRESSURE_CONSISTENCY
 
 
 class Scheme(NamedTuple):
@@ -107,7 +108,9 @@ class RhsParams:
     the viscous stress or the pressure consistency needs particle gradients; domain: its
     walls (normals, no-slip flags, and the particle velocity limit towards them,
     :meth:`fvpm.domain.Domain.limit_approach`); prescribed_velocity: optional (positions, t) → (N, 3) particle velocity replacing the
-    fluid velocity, with the fluid frozen (kinematic tests).
+    fluid velocity, with the fluid frozen (kinematic tests); consistent_pressure: whether the
+    pressure-consistency correction applies (numerics.consistent_pressure "always", or
+    "walls" in a domain with walls).
     """
 
     scheme: Scheme
@@ -115,15 +118,18 @@ class RhsParams:
     gradients: bool
     domain: Domain
     prescribed_velocity: Callable | None = None
+    consistent_pressure: bool = False
 
     @classmethod
     def from_config(cls, config, domain, prescribed_velocity=None) -> "RhsParams":
         f, nm = config.fluid, config.numerics
         scheme = Scheme(nm.order, LIMITERS[nm.limiter], nm.kappa, FLUXES[nm.flux],
                         nm.mach_cutoff, f.viscosity, f.density, f.sound_speed, f.tait_exponent)
+        consistent = (nm.consistent_pressure == CONSISTENT_ALWAYS
+                      or (nm.consistent_pressure == CONSISTENT_AT_WALLS and domain.n_walls > 0))
         return cls(scheme, np.asarray(f.gravity, dtype=np.float64),
-                   nm.order == 2 or f.viscosity > 0.0 or nm.consistent_pressure, domain,
-                   prescribed_velocity)
+                   nm.order == 2 or f.viscosity > 0.0 or consistent, domain,
+                   prescribed_velocity, consistent)
 
 
 class StageResult(NamedTuple):
