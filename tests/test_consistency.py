@@ -83,7 +83,8 @@ def test_the_pair_terms_sum_to_the_defect_and_the_walls_take_the_rest():
     assert np.abs(total - d)[inner & ~walled].max() < 1e-10 * scale
     assert np.abs(total + c.wall_rest - d)[walled].max() < 1e-12 * scale
     assert np.all(c.wall_rest[~walled] == 0.0)
-    # the defect itself: largest in the floor and wall layers (tens of % of V_i), small inside
+    # the defect itself is large in the wall layers (measured max 0.16 V_i), so the sums
+    # above are not trivially met by Φ = 0
     assert np.abs(d[walled]).max() > 0.05 * g.volume.max()
 
 

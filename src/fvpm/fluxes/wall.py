@@ -37,6 +37,7 @@ from numba import njit, prange
 
 from fvpm.fluxes.eos import tait_pressure, tait_sound_speed
 from fvpm.fluxes.riemann import ausm_up_flux, rusanov_flux
+from fvpm.geometry.pairs import pair_partner
 from fvpm.options import FLUXES
 
 __all__ = ["wall_force"]
@@ -49,8 +50,7 @@ def _density_spread(i, rho, pd):
     """max over the neighbours j of particle i of |ρ_j − ρ_i|."""
     spread = 0.0
     for s in range(pd.start[i], pd.start[i + 1]):
-        p = pd.pair[s]
-        j = pd.second[p] if pd.sign[s] > 0.0 else pd.first[p]
+        j = pair_partner(pd, s)
         spread = max(spread, abs(rho[j] - rho[i]))
     return spread
 

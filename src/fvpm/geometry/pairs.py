@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-__all__ = ["PairData", "pair_csr"]
+__all__ = ["PairData", "pair_csr", "pair_partner", "add_half_moment"]
 
 
 class PairData(NamedTuple):
@@ -73,3 +73,21 @@ def pair_csr(first, second, n):
         sign[fill[j]] = -1.0
         fill[j] += 1
     return start, index, sign
+
+
+@njit(cache=True, inline="always")
+def pair_partner(pd, s):
+    """The other particle of entry s of a particle's CSR of pairs (PairData start/pair/sign)."""
+    p = pd.pair[s]
+    return pd.second[p] if pd.sign[s] > 0.0 else pd.first[p]
+
+
+@njit(cache=True, inline="always")
+def add_half_moment(m, pd, p):
+    """m (3, 3) += ½ Δ_ij ⊗ (x_j − x_i) of pair p: its part of the renormalisation matrix
+    M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i), the same from both ends (both factors change sign)."""
+    for r in range(3):
+        dr = 0.5 * pd.delta[p, r]
+        m[r, 0] += dr * pd.disp[p, 0]
+        m[r, 1] += dr * pd.disp[p, 1]
+        m[r, 2] += dr * pd.disp[p, 2]

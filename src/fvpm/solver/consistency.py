@@ -14,8 +14,9 @@ cubic lattice at r/Δx = 1.2 in a box, +0.09 V_i in the next, +0.64 V_i in the t
 a column at rest settles there to a pressure that is not hydrostatic (1.5 % of ρ0 g H off
 in the 8-layer `hydrostatic` case, 0.8 % with the correction).
 
-Multiplying by a per-particle matrix (the SPH "renormalised" pressure force) would restore
-consistency but not the antisymmetry of the pair fluxes, and with it momentum conservation.
+Multiplying by a per-particle matrix (the renormalised pressure force of corrected SPH,
+Bonet & Lok, Comput. Methods Appl. Mech. Engrg. 180 (1999) 97–115) would restore consistency
+but not the antisymmetry of the pair fluxes, and with it momentum conservation.
 Instead, a pair correction K_ij ḡ_ij is added to the momentum flux of each pair, with
 antisymmetric tensors K_ji = −K_ij and ḡ_ij = ½(∇p_i + ∇p_j), such that Σ_j K_ij = D_i for
 every particle that has neither a wall face nor an exposed surface. Then for a linear field
@@ -33,13 +34,15 @@ and its consistent force would need the moments of its exposed sphere part, whic
 does not have. Without any wall or exposed particle (a periodic box) the system is singular
 and no correction is made.
 
-The system is solved by conjugate gradients with a diagonal preconditioner (Jacobi), to a
-residual of CONSISTENCY_TOL relative to the defect's largest component, from zero at every
-geometry (so a restarted run is bitwise the run it continues: starting from the last step's
-Φ saved only 10 % of the iterations on the oscillating drop, 11.5 against 12.7). Φ depends
-only on the geometry and the volumes, so it is computed once per geometry (once per time
-step with ``numerics.geometry_update = "mid-step"``) and every stage multiplies it by its
-own pressure gradients.
+The system (symmetric positive definite: every cluster of overlapping balls has a wall or a
+surface particle) is solved by conjugate gradients (Hestenes & Stiefel, J. Res. Natl. Bur.
+Stand. 49 (1952) 409–436; Saad, Iterative Methods for Sparse Linear Systems, 2nd ed., 2003,
+Alg. 9.1) with a diagonal preconditioner (Jacobi), to a residual of CONSISTENCY_TOL relative to
+the defect's largest component, from zero at every geometry (so a restarted run is bitwise the
+run it continues: starting from the last step's Φ saved only 10 % of the iterations on the
+oscillating drop, 11.5 against 12.7). Φ depends only on the geometry and the volumes, so it is
+computed once per geometry (once per time step with ``numerics.geometry_update = "mid-step"``)
+and every stage multiplies it by its own pressure gradients.
 """
 
 from typing import NamedTuple
@@ -48,6 +51,7 @@ import numpy as np
 from numba import njit, prange
 
 from fvpm.constants import CONSISTENCY_MAX_ITER, CONSISTENCY_TOL
+from fvpm.geometry.pairs import add_half_moment, pair_partner
 
 __all__ = ["Consistency", "consistency_defect", "consistency_of", "consistency_forces"]
 
@@ -71,11 +75,7 @@ def consistency_defect(pd, volume, shares, heights, normals):
     for i in prange(pd.n_owned):
         m = np.zeros((3, 3))
         for s in range(pd.start[i], pd.start[i + 1]):
-            p = pd.pair[s]
-            # ½ Δ ⊗ d is the same from both ends of the pair (both factors change sign)
-            for r in range(3):
-                for c in range(3):
-                    m[r, c] += 0.5 * pd.delta[p, r] * pd.disp[p, c]
+            add_half_moment(m, pd, pd.pair[s])
         for w in range(n_walls):
             hs = heights[i, w] * shares[i, w]
             if hs != 0.0:
@@ -95,12 +95,6 @@ def _weight(pd, p):
     return pd.area[p] * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
 
-@njit(cache=True, inline="always")
-def _other(pd, s):
-    p = pd.pair[s]
-    return pd.second[p] if pd.sign[s] > 0.0 else pd.first[p]
-
-
 @njit(cache=True, parallel=True)
 def _operator(pd, free):
     """The graph Laplacian on the free particles as CSR entries: the neighbour (2P,), its
@@ -113,7 +107,7 @@ def _operator(pd, free):
     for i in prange(pd.n_owned):
         a = 0.0
         for s in range(pd.start[i], pd.start[i + 1]):
-            j = _other(pd, s)
+            j = pair_partner(pd, s)
             w = _weight(pd, pd.pair[s])
             nbr[s] = j
             off[s] = w if free[j] else 0.0
@@ -238,7 +232,7 @@ def _wall_rest(pd, phi, defect, walled):
             for c in range(3):
                 out[i, r, c] = defect[i, r, c]
         for s in range(pd.start[i], pd.start[i + 1]):
-            j = _other(pd, s)
+            j = pair_partner(pd, s)
             w = _weight(pd, pd.pair[s])
             for r in range(3):
                 for c in range(3):

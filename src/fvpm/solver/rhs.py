@@ -71,6 +71,7 @@ from fvpm.fluxes import (
     tait_sound_speed,
     wall_force,
 )
+from fvpm.geometry.pairs import add_half_moment
 from fvpm.options import FLUXES, LIMITERS, PRESSURE_CONSISTENCY, UNLIMITED
 from fvpm.solver.consistency import consistency_forces
 from fvpm.solver.state import Rates
@@ -228,14 +229,7 @@ def gradients(fields, pd, volume):
             a, c = pd.first[p], pd.second[p]
             # the pair's contribution ½ Δ_ac ⊗ d_ac and ½ (φ_c − φ_a) Δ_ac is the same for a
             # and c (both factors change sign), so the sign of the entry is not needed
-            d0 = pd.disp[p, 0]
-            d1 = pd.disp[p, 1]
-            d2 = pd.disp[p, 2]
-            for r in range(3):
-                dr = 0.5 * pd.delta[p, r]
-                m[r, 0] += dr * d0
-                m[r, 1] += dr * d1
-                m[r, 2] += dr * d2
+            add_half_moment(m, pd, p)
             for k in range(nf):
                 df = 0.5 * (fields[c, k] - fields[a, k])
                 for r in range(3):
