@@ -109,6 +109,19 @@ def test_restart_with_particle_shifting_is_bit_identical(drop, tmp_path):
     assert_same_run(full, out)
 
 
+def test_restart_with_the_sub_cycle_is_bit_identical(drop, tmp_path):
+    """With numerics.substeps = 2 a step is two Runge–Kutta steps on one geometry and the
+    next stable step is twice one (from the checkpoint's clock): a run stopped after step 5
+    and restarted ends exactly as the uninterrupted one."""
+    case = CASE + ["numerics.substeps=2"]
+    full, out = tmp_path / "full", tmp_path / "run"
+    run_case(drop, full, case)
+    assert main(["run", drop, "--out", str(out), "-q",
+                 *cli_set(case + ["run.max_steps=5"])]) == 0
+    assert main(["restart", str(out), "-q", "--set", "run.max_steps=10000000"]) == 0
+    assert_same_run(full, out)
+
+
 def test_sigkill_then_restart_is_bit_identical(reference, drop, tmp_path):
     """A run killed by SIGKILL right after its first checkpoint keeps status 'running'; the
     rows and snapshots it wrote after that checkpoint are replaced by the restart."""

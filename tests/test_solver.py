@@ -61,15 +61,17 @@ def test_free_drop_momentum_gain_is_m_g_t(tmp_path):
     assert len(list((tmp_path / "snapshots").glob("*.vtp"))) >= 2
 
 
-@pytest.mark.parametrize("update, order", [("mid-step", 2.0), ("every-stage", 3.0)])
-def test_rotating_ball_volumes(tmp_path, update, order):
+@pytest.mark.parametrize("update, substeps, order", [("mid-step", 1, 2.0), ("mid-step", 2, 2.0),
+                                                     ("every-stage", 1, 3.0)])
+def test_rotating_ball_volumes(tmp_path, update, substeps, order):
     """Rigid rotation keeps every V_i to round-off (spherical kernels have no directionality);
     in the fluid run the eq-4 volumes follow the geometric ones to the time error: of the
-    midpoint rule with the mid-step geometry, of SSP-RK3 with the geometry at every stage.
-    Measured: 1e-14 (volumes), 2e-15 (eq-4 rate), order 2.00 (mid-step) and 2.9 (every
-    stage) in Δt."""
+    midpoint rule with the mid-step geometry (also over the two steps of the sub-cycle), of
+    SSP-RK3 with the geometry at every stage. Measured: 1e-14 (volumes), 2e-15 (eq-4 rate),
+    order 2.00 (mid-step), 1.93 (sub-cycle of 2) and 2.9 (every stage) in Δt."""
     out = run_case("rotating-ball", tmp_path, ["run.t_end=1.5e-3", "case.kinematic_samples=5",
-                                               f"numerics.geometry_update='{update}'"])
+                                               f"numerics.geometry_update='{update}'",
+                                               f"numerics.substeps={substeps}"])
     res = out["results"]
     assert out["references"]["volume_mismatch_order_in_dt"] == order
     assert res["kinematic"]["volume_change_relative_max"] < 1e-12
@@ -113,6 +115,11 @@ def test_cli_run_writes_outputs(tmp_path, capsys):
                              r"'van-albada'"),
     (["numerics.kappa=1", "numerics.limiter='none'"], r"numerics\.kappa = 1\.0: must be in "
                                                       r"\[-1, 1\)"),
+    (["numerics.substeps=2", "numerics.geometry_update='every-stage'"],
+     r"numerics\.substeps = 2: must be 1 with numerics\.geometry_update = 'every-stage'"),
+    (["numerics.substeps=0"], r"numerics\.substeps = 0: must be in \[1, 4\]"),
+    (["numerics.substeps=2", "numerics.ale=0.1"],
+     r"numerics\.substeps = 2: must be 1 with numerics\.ale = 0\.1"),
 ])
 def test_bad_inputs_name_the_key(overrides, match):
     with pytest.raises(ConfigError, match=match):
@@ -211,6 +218,46 @@ def test_surface_tension_force_conserves_momentum(tmp_path):
     assert res["mass_drift_relative"] < MASS_DRIFT_MAX
     assert res["momentum_drift_normalised"] < MOMENTUM_DRIFT_MAX
     assert max(r["max_speed"] for r in out["rows"]) > abs(ref["centre_of_mass_velocity"][2])
+
+
+def test_sub_cycle_takes_m_stable_steps_and_conserves(tmp_path):
+    """numerics.substeps = m: the step of the run is m times the stable step of one
+    Runge–Kutta step (exactly: the same limit, scaled) unless the particles would move more
+    than GEOMETRY_CHANGE_MAX of their size over it, and the m steps on one geometry keep
+    mass exact and momentum growing as M g t (measured drift 2e-15, as with m = 1); the
+    diagnostics rows land on the output times as before."""
+    from fvpm.constants import GEOMETRY_CHANGE_MAX
+    from fvpm.solver import Model, fluid_state
+    centres, radii = cubic_lattice(5, 2.5e-4, 1.2, jitter=0.05, seed=2)
+    state = fluid_state(centres, radii, 1000.0, np.zeros_like(centres))
+    steps = {}
+    for m in (1, 3):
+        config = load_case_config("free-drop", [f"numerics.substeps={m}",
+                                                "fluid.surface_tension=0.072"])
+        model = Model(config, reference_spacing=2.5e-4)
+        steps[m] = model.time_step(state, model.evaluate(state))
+    assert steps[3] == 3.0 * steps[1]
+    # a block moving at a quarter of the sound speed: 3 steps at CFL 0.3 would carry it 0.58 of
+    # its size h = V^(1/3) away from the step's geometry; the step is cut to
+    # GEOMETRY_CHANGE_MAX of it. At the sound speed that cut would be shorter than one stable
+    # step, which is then taken (as 3 Runge–Kutta steps).
+    a = config.fluid.sound_speed
+    for speed, expected in ((0.25 * a, None), (a, "one step")):
+        moving = fluid_state(centres, radii, 1000.0,
+                             np.tile([speed, 0.0, 0.0], (len(radii), 1)))
+        ev = model.evaluate(moving)
+        h = np.cbrt(ev.volume).min()
+        want = (GEOMETRY_CHANGE_MAX * h / speed if expected is None
+                else config.numerics.cfl * h / (a + speed))
+        assert model.time_step(moving, ev) == pytest.approx(want, rel=1e-12)
+    out = run_case("free-drop", tmp_path, ["run.t_end=6e-4", "fluid.surface_tension=0.072",
+                                            "run.output_interval=2e-4", "numerics.substeps=3"])
+    res, ref = out["results"], out["references"]
+    assert res["mass_drift_relative"] < MASS_DRIFT_MAX
+    assert res["momentum_drift_normalised"] < MOMENTUM_DRIFT_MAX
+    scale = np.abs(ref["momentum_final"]).max()   # the surface tension leaves x, y at 1e-23
+    assert np.allclose(res["momentum_final"], ref["momentum_final"], rtol=0, atol=1e-12 * scale)
+    assert [r["t"] for r in out["rows"]] == pytest.approx([0.0, 2e-4, 4e-4, 6e-4], abs=1e-15)
 
 
 def test_surface_tension_needs_a_reference_spacing():

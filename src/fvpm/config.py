@@ -30,7 +30,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Callable, NamedTuple
 
-from fvpm.constants import CFL_MAX
+from fvpm.constants import CFL_MAX, SUBSTEPS_MAX
 from fvpm.options import (
     FLUXES,
     GEOMETRY_UPDATES,
@@ -72,6 +72,8 @@ class NumericsConfig:
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
     surface_tension_correction: the liquid–air surface energy (fvpm.options.SURFACE_ENERGIES);
     geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES);
+    substeps: Runge–Kutta steps taken on one mid-step geometry (an acoustic sub-cycle; the
+    time step of the run is substeps times the stable step of each);
     consistent_pressure: where the conservative correction makes the pressure force exact for
     linear pressure fields (fvpm.options.PRESSURE_CONSISTENCY, fvpm.solver.consistency)."""
 
@@ -87,6 +89,7 @@ class NumericsConfig:
     mach_cutoff: float = 0.1
     surface_tension_correction: str = "paper"
     geometry_update: str = "mid-step"
+    substeps: int = 1
     consistent_pressure: str = "walls"
 
 
@@ -210,6 +213,13 @@ _RULES = {
             "when the exact geometry is recomputed: once per step at the predicted mid-step "
             "positions (second order in time), or at every Runge–Kutta stage (three times "
             "the cost)"),
+        "substeps": Rule(
+            int, lambda v: 1 <= v <= SUBSTEPS_MAX,
+            f"in [1, {SUBSTEPS_MAX}], and 1 with numerics.geometry_update = 'every-stage' or "
+            "numerics.ale > 0", "-",
+            "Runge–Kutta steps taken on one exact geometry, computed at the predicted midpoint "
+            "of all of them (an acoustic sub-cycle: each step is acoustically stable, the "
+            "geometry is evaluated once per that many steps; docs/method.md §8)"),
         "consistent_pressure": Rule(
             str, *_one_of(PRESSURE_CONSISTENCY), "-",
             "where the pressure force is made exact for linear pressure fields (a hydrostatic "
@@ -367,6 +377,17 @@ def build_config(case: str, case_defaults: dict, case_rules: dict, base: dict | 
         raise ConfigError(f"{src}: numerics.cfl = {numerics.cfl!r}: must be <= "
                           f"{CFL_MAX[numerics.flux]} with numerics.flux = {numerics.flux!r} "
                           "(its measured stability limit, see fvpm.constants.CFL_MAX)")
+    if numerics.substeps != 1 and numerics.geometry_update != GEOMETRY_UPDATES[0]:
+        src = sources.get("numerics.substeps", "defaults")
+        raise ConfigError(f"{src}: numerics.substeps = {numerics.substeps!r}: must be 1 with "
+                          f"numerics.geometry_update = {numerics.geometry_update!r} (the "
+                          f"sub-cycle shares one {GEOMETRY_UPDATES[0]!r} geometry)")
+    if numerics.substeps != 1 and numerics.ale > 0.0:
+        src = sources.get("numerics.substeps", "defaults")
+        raise ConfigError(f"{src}: numerics.substeps = {numerics.substeps!r}: must be 1 with "
+                          f"numerics.ale = {numerics.ale!r} (the shift is one gradient-descent "
+                          "step of the overlap energy per geometry: over a sub-cycle of 2 it "
+                          "is unstable at the taylor-green case's ale = 0.15)")
     if numerics.kappa != 0.0 and numerics.limiter != UNLIMITED:
         src = sources.get("numerics.kappa", "defaults")
         raise ConfigError(f"{src}: numerics.kappa = {numerics.kappa!r}: must be 0 with "

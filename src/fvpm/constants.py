@@ -19,6 +19,8 @@ __all__ = [
     "PLOT_UNIFORM_PRESSURE_SPAN",
     "RESORT_DISORDER",
     "CFL_MAX",
+    "SUBSTEPS_MAX",
+    "GEOMETRY_CHANGE_MAX",
     "DT_COLLAPSE_FRACTION",
     "MACH_WARNING",
     "DENSITY_VARIATION_WARNING",
@@ -119,6 +121,20 @@ DENSITY_VARIATION_WARNING = 0.03
 #: plain pressure force and to 0.536 with the consistent one (numerics.consistent_pressure =
 #: "always", unstable at 0.550). The limit keeps a margin below the smallest measured value.
 CFL_MAX = {"ausm+up": 0.5, "rusanov": 1.0}
+
+#: Largest accepted numerics.substeps (Runge–Kutta steps on one geometry, the acoustic
+#: sub-cycle of fvpm.solver.integrator).
+SUBSTEPS_MAX = 4
+
+#: With the acoustic sub-cycle (numerics.substeps > 1) no particle may move more than this
+#: fraction of its size h_i = V_i^(1/3), or change its volume by more than this fraction of it,
+#: over one step of the run, i.e. over one geometry: the sub-cycled step is also limited to
+#: GEOMETRY_CHANGE_MAX · min(h_i/|ẋ_i|, V_i/|V̇_i|). Without the first, the cube drop (Mach 0.2
+#: in its first 3 ms) failed at t = 3.7 ms with 2 sub-steps at CFL 0.5, its particles moving
+#: about 0.2 h per geometry (one Runge–Kutta step at CFL 0.5 moves them 0.08 h at Mach 0.2);
+#: with it alone, at t = 14.3 ms, the linear volume continuation of a nearly covered particle
+#: of its random packing turning negative.
+GEOMETRY_CHANGE_MAX = 0.1
 
 #: A wall normal whose length differs from 1 by more than this is rejected as a typo (normals
 #: written with 16 digits are unit to ~2e-16); within it the normal is renormalised.

@@ -35,6 +35,19 @@ Where the geometry is evaluated (``numerics.geometry_update``):
 * ``every-stage``: the geometry at every stage (three per SSP-RK3 step): third order in
   time, three times the cost; kept as the reference.
 
+The acoustic sub-cycle (``numerics.substeps`` = m > 1, ``mid-step`` only): a step of size Δt
+is m Runge–Kutta steps of Δt/m on one geometry, computed at the predicted midpoint
+x* = x_n + ½Δt ẋ_n of all of them, with the volume continued linearly from t* = t_n + ½Δt
+as above. Each Runge–Kutta step is acoustically stable on its own (:meth:`Model.time_step`
+returns m times the stable step of one); the geometry, which moves m times less per
+acoustic time than the pressure waves, is evaluated once per m of them. Over the whole step
+the frozen geometry is again a midpoint rule, so the scheme stays second order in time, with
+an error constant that grows like m²; mass and momentum are conserved to round-off as with
+m = 1, which is bitwise the ``mid-step`` scheme above. The step is also kept short enough for
+no particle to move, or change its volume, by more than GEOMETRY_CHANGE_MAX of its size over
+the one geometry (:meth:`Model.time_step`; docs/method.md §8). Not with particle shifting
+(the configuration refuses it): the shift is one descent step per geometry.
+
 Positions are not wrapped into a periodic box inside a step (the geometry uses minimum-image
 displacements), only after it. The particles are kept in spatial order between steps
 (:meth:`Model.in_spatial_order`), so every kernel runs on neighbours that are close in memory
@@ -48,7 +61,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fvpm.config import Config
-from fvpm.constants import RESORT_DISORDER
+from fvpm.constants import GEOMETRY_CHANGE_MAX, RESORT_DISORDER
 from fvpm.domain import Domain
 from fvpm.geometry import Geometry, geometry_in_order
 from fvpm.neighbours import cell_ids
@@ -108,6 +121,7 @@ class Model:
         self.reference_spacing = reference_spacing
         self._energy = config.numerics.surface_tension_correction
         self._every_stage = config.numerics.geometry_update == "every-stage"
+        self._substeps = config.numerics.substeps
         #: seconds spent, accumulated: sort, neighbours, geometry, assembly (the geometry),
         #: fluxes (gradients, pair fluxes, gather), surface_tension (eq 29 pair force, when
         #: γ > 0; the free-surface gradient itself is part of 'geometry'), shifting (when
@@ -219,7 +233,12 @@ class Model:
     def time_step(self, state: State, ev: Evaluation) -> float:
         """Stable Δt (docs/method.md §8): acoustic CFL·h/(c + |C|), viscous factor·h²ρ/μ, capillary
         factor·√(ρ h³/(2π γ)), with h_i = V_i^(1/3) the particle size, and the damping of
-        the no-slip wall shear (:meth:`_wall_shear_limit`)."""
+        the no-slip wall shear (:meth:`_wall_shear_limit`). With numerics.substeps = m > 1, m
+        times that (the step :meth:`advance` divides into m Runge–Kutta steps), but no more
+        than GEOMETRY_CHANGE_MAX·min(h/|ẋ|, V/|V̇|), so that no particle moves more than that
+        fraction of its size, or changes its volume by more than that fraction, over the
+        step's one geometry, unless that is shorter than one stable step: then one stable
+        step, taken as m Runge–Kutta steps."""
         f, nm = self.config.fluid, self.config.numerics
         h = np.cbrt(ev.volume)
         speed = np.linalg.norm(ev.rates.velocity, axis=1)
@@ -231,6 +250,15 @@ class Model:
         if f.surface_tension > 0.0:
             dt = min(dt, nm.capillary_factor * float(np.min(
                 np.sqrt(ev.density * h ** 3 / (2.0 * np.pi * f.surface_tension)))))
+        if self._substeps > 1:
+            # the fastest relative change of the geometry: travel over size, volume rate
+            rate = max(float(np.max(np.maximum(speed, flow) / h)),
+                       float(np.max(np.abs(ev.rates.volume) / ev.volume)))
+            if rate > 0.0:
+                # never below one stable step: then the m steps are pieces of it
+                dt = max(dt, min(self._substeps * dt, GEOMETRY_CHANGE_MAX / rate))
+            else:
+                dt = self._substeps * dt
         return float(dt)
 
     def _wall_shear_limit(self, state: State, ev: Evaluation) -> float:
@@ -250,25 +278,32 @@ class Model:
 
     # -- one step -------------------------------------------------------------------------------
     def advance(self, state: State, dt: float) -> tuple[State, Evaluation]:
-        """One SSP Runge–Kutta step of size dt (module docstring). Returns the new state and
-        the evaluation of the last stage (for the next time-step limit)."""
+        """One step of size dt (module docstring): one SSP Runge–Kutta step, or with
+        numerics.substeps = m, m of size dt/m on one mid-step geometry. Returns the new state
+        and the evaluation of the last stage (for the next time-step limit)."""
         if self._every_stage:
-            stage, shift = self.evaluate, None
-        else:
-            stage, shift = self._mid_step_stage(state, dt)
+            return self._runge_kutta(state, dt, self.evaluate)
+        stage, shift = self._mid_step_stage(state, dt)
+        h = dt / self._substeps
+        for _ in range(self._substeps):
+            state, ev = self._runge_kutta(state, h, stage)
+        return state.with_(shift=shift), ev
+
+    def _runge_kutta(self, state: State, dt: float, stage) -> tuple[State, Evaluation]:
+        """One SSP Runge–Kutta step of size dt with the stage evaluation ``stage``."""
         ev = stage(state)
         u1 = self._axpy(state, dt, ev.rates)
         ev = stage(u1)
         if self.config.numerics.integrator == "ssp-rk2":
-            return self._axpy(u1, 0.5 * dt, ev.rates, b=0.5, base=state).with_(shift=shift), ev
+            return self._axpy(u1, 0.5 * dt, ev.rates, b=0.5, base=state), ev
         u2 = self._axpy(u1, 0.25 * dt, ev.rates, b=0.75, base=state)
         ev = stage(u2)
-        out = self._axpy(u2, 2.0 / 3.0 * dt, ev.rates, b=1.0 / 3.0, base=state)
-        return out.with_(shift=shift), ev
+        return self._axpy(u2, 2.0 / 3.0 * dt, ev.rates, b=1.0 / 3.0, base=state), ev
 
     def _mid_step_stage(self, state: State, dt: float):
         """(the stage evaluation on one geometry at the predicted mid-step positions, the shift
-        velocity used, or None) for a ``mid-step`` step of size dt (module docstring). The
+        velocity used, or None) for a ``mid-step`` step of size dt, all its sub-steps
+        included (module docstring). The
         prediction moves the particles with the fluid velocity and the shift of the last step
         (on the first step, the shift at the state's positions, one more geometry), so that
         with shifting the geometry stays at the midpoint of the path to O(Δt²)."""
