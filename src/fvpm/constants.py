@@ -133,7 +133,8 @@ SUBSTEPS_MAX = 4
 #: in its first 3 ms) failed at t = 3.7 ms with 2 sub-steps at CFL 0.5, its particles moving
 #: about 0.2 h per geometry (one Runge–Kutta step at CFL 0.5 moves them 0.08 h at Mach 0.2);
 #: with it alone, at t = 14.3 ms, the linear volume continuation of a nearly covered particle
-#: of its random packing turning negative.
+#: of its random packing turning negative; with both, at 22.8 ms (docs/method.md §8: the
+#: sub-cycle does not suit that case at its CFL of 0.5).
 GEOMETRY_CHANGE_MAX = 0.1
 
 #: A wall normal whose length differs from 1 by more than this is rejected as a typo (normals

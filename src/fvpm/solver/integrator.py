@@ -39,8 +39,9 @@ The acoustic sub-cycle (``numerics.substeps`` = m > 1, ``mid-step`` only): a ste
 is m Runge–Kutta steps of Δt/m on one geometry, computed at the predicted midpoint
 x* = x_n + ½Δt ẋ_n of all of them, with the volume continued linearly from t* = t_n + ½Δt
 as above. Each Runge–Kutta step is acoustically stable on its own (:meth:`Model.time_step`
-returns m times the stable step of one); the geometry, which moves m times less per
-acoustic time than the pressure waves, is evaluated once per m of them. Over the whole step
+returns m times the stable step of one); the geometry, which the particles change about ten
+times more slowly than the pressure waves cross them (Mach ≈ 0.1), is evaluated once per m
+of them. Over the whole step
 the frozen geometry is again a midpoint rule, so the scheme stays second order in time, with
 an error constant that grows like m²; mass and momentum are conserved to round-off as with
 m = 1, which is bitwise the ``mid-step`` scheme above. The step is also kept short enough for
@@ -303,10 +304,10 @@ class Model:
     def _mid_step_stage(self, state: State, dt: float):
         """(the stage evaluation on one geometry at the predicted mid-step positions, the shift
         velocity used, or None) for a ``mid-step`` step of size dt, all its sub-steps
-        included (module docstring). The
-        prediction moves the particles with the fluid velocity and the shift of the last step
-        (on the first step, the shift at the state's positions, one more geometry), so that
-        with shifting the geometry stays at the midpoint of the path to O(Δt²)."""
+        included (module docstring). The prediction moves the particles with the fluid
+        velocity and the shift of the last step (on the first step, the shift at the state's
+        positions, one more geometry), so that with shifting the geometry stays at the
+        midpoint of the path to O(Δt²)."""
         lagged = state.shift
         if lagged is None:           # first step: the shift at the state's own positions
             lagged = self._shift(state, None)
