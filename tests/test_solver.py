@@ -224,7 +224,7 @@ def test_sub_cycle_takes_m_stable_steps_and_conserves(tmp_path):
     """numerics.substeps = m: the step of the run is m times the stable step of one
     Runge–Kutta step (exactly: the same limit, scaled) unless the particles would move more
     than GEOMETRY_CHANGE_MAX of their size over it, and the m steps on one geometry keep
-    mass exact and momentum growing as M g t (measured drift 2e-15, as with m = 1); the
+    mass exact and momentum growing as M g t (measured: mass 1.3e-15, momentum 3e-17); the
     diagnostics rows land on the output times as before."""
     from fvpm.constants import GEOMETRY_CHANGE_MAX
     from fvpm.solver import Model, fluid_state
@@ -237,8 +237,8 @@ def test_sub_cycle_takes_m_stable_steps_and_conserves(tmp_path):
         model = Model(config, reference_spacing=2.5e-4)
         steps[m] = model.time_step(state, model.evaluate(state))
     assert steps[3] == 3.0 * steps[1]
-    # a block moving at a quarter of the sound speed: 3 steps at CFL 0.3 would carry it 0.58 of
-    # its size h = V^(1/3) away from the step's geometry; the step is cut to
+    # a block moving at a quarter of the sound speed: 3 steps at CFL 0.3 would carry it 0.18 of
+    # its size h = V^(1/3) from where it was; the step is cut so that it moves
     # GEOMETRY_CHANGE_MAX of it. At the sound speed that cut would be shorter than one stable
     # step, which is then taken (as 3 Runge–Kutta steps).
     a = config.fluid.sound_speed
