@@ -40,7 +40,7 @@ from fvpm.solver import Model
 
 GEOMETRY_PARTS = ("neighbours", "geometry", "assembly")
 PARTS = ("sort", "neighbours", "geometry", "assembly", "fluxes", "surface_tension",
-         "shifting", "consistency", "integration")
+         "shifting", "consistency", "stability", "integration")
 
 SPACING = 2.5e-4     # particle spacing [m] of the water block
 KERNEL_RATIO = 1.2   # r/Δx: 56 neighbours in the bulk

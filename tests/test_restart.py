@@ -250,10 +250,14 @@ def test_collapsing_time_step_fails(tmp_path, monkeypatch, drop):
 def test_blow_up_at_cfl_1_is_caught_with_a_warning_first(tmp_path, drop, monkeypatch):
     """free-drop at numerics.cfl = 1 goes unstable: the density warning comes first, then the
     run fails naming the particle (measured: step 18, a negative mass). The configuration
-    refuses such a CFL number for AUSM+-up (constants.CFL_MAX), so the limit is lifted here to
-    exercise the crash detection on a genuine blow-up."""
+    refuses such a CFL number for AUSM+-up (constants.CFL_MAX), and the time step's
+    pressure-diffusion limit alone would keep the run stable (it cuts the step to a CFL number
+    of about 0.4), so both are lifted here to exercise the crash detection on a genuine
+    blow-up."""
     import fvpm.config
+    from fvpm.solver import Model
     monkeypatch.setitem(fvpm.config.CFL_MAX, "ausm+up", 1.0)
+    monkeypatch.setattr(Model, "_diffusion_limit", lambda self, ev, cap: np.inf)
     with pytest.raises(SimulationFailure, match=r"step \d+: \w+ of particle \d+ is not"):
         run_case(drop, tmp_path, ["numerics.cfl=1.0", "run.t_end=5e-3"])
     doc = json.loads((tmp_path / "summary.json").read_text())

@@ -67,8 +67,9 @@ class NumericsConfig:
     """Scheme choices. flux: interface flux; order: 1 (piecewise constant) or 2 (limited
     reconstruction); limiter of the reconstruction; kappa: κ of the unlimited
     reconstruction (limiter "none"; fvpm.solver.rhs); integrator: explicit SSP Runge–Kutta;
-    cfl: acoustic Courant number; viscous_factor, capillary_factor: safety factors of the
-    viscous and capillary time-step limits (docs/method.md §8); ale: strength of the particle-shifting
+    cfl: acoustic Courant number; viscous_factor, capillary_factor, diffusion_factor: safety
+    factors of the viscous, capillary and pressure-diffusion time-step limits
+    (docs/method.md §8); ale: strength of the particle-shifting
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
     surface_tension_correction: the liquid–air surface energy (fvpm.options.SURFACE_ENERGIES);
     geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES);
@@ -85,6 +86,7 @@ class NumericsConfig:
     cfl: float = 0.3
     viscous_factor: float = 0.125
     capillary_factor: float = 1.0
+    diffusion_factor: float = 0.9
     ale: float = 0.0
     mach_cutoff: float = 0.1
     surface_tension_correction: str = "paper"
@@ -197,6 +199,10 @@ _RULES = {
                                "safety factor of the viscous time-step limit"),
         "capillary_factor": Rule(float, lambda v: 0.0 < v <= 1.0, "in (0, 1]", "-",
                                  "safety factor of the capillary time-step limit"),
+        "diffusion_factor": Rule(float, lambda v: 0.0 < v <= 1.0, "in (0, 1]", "-",
+                                 "safety factor of the time-step limit of AUSM+-up's pressure "
+                                 "diffusion, s/λ_max (1: the linear stability limit of that "
+                                 "term alone, λ_max estimated from below)"),
         "ale": Rule(float, lambda v: 0.0 <= v <= 1.0, "in [0, 1]", "-",
                     "strength of the particle-shifting (ALE) velocity added to the fluid "
                     "velocity: ale · a times the pair-overlap repulsion (docs/method.md §8; "

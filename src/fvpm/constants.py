@@ -22,6 +22,8 @@ __all__ = [
     "SUBSTEPS_MAX",
     "GEOMETRY_CHANGE_MAX",
     "DT_COLLAPSE_FRACTION",
+    "LANCZOS_ITERATIONS",
+    "LANCZOS_BREAKDOWN",
     "MACH_WARNING",
     "DENSITY_VARIATION_WARNING",
     "WALL_NORMAL_TOL",
@@ -105,6 +107,18 @@ RESORT_DISORDER = 0.05
 #: weakly compressible flow is a blow-up in the making, not a physical transient.
 DT_COLLAPSE_FRACTION = 1e-3
 
+#: Lanczos iterations of the spectral radius that limits the time step on AUSM+-up's pressure
+#: diffusion (fvpm.solver.stability). The top Ritz value converges to λ_max from below:
+#: measured 0.957, 0.985, 0.996, 0.998 of it after 5, 10, 20, 30 iterations on a jittered
+#: 12³ lattice at r/Δx = 1.0 (0.88, 0.97, 0.9995, 1.0000 on the 5864 particles of the cube
+#: drop); numerics.diffusion_factor (0.9) covers what 20 leave.
+LANCZOS_ITERATIONS = 20
+
+#: A Lanczos residual below this fraction of the first Ritz value ends the iteration: the
+#: Krylov space is invariant and the tridiagonal matrix's spectrum already exact (a handful of
+#: particles, fewer distinct modes than iterations).
+LANCZOS_BREAKDOWN = 1e-12
+
 #: Mach number max|C_i| / a above which the run warns: the weakly compressible model (eq 2)
 #: keeps density variations ~Ma² small only for Ma below about 0.3.
 MACH_WARNING = 0.3
@@ -120,6 +134,9 @@ DENSITY_VARIATION_WARNING = 0.03
 #: all four. With surface tension (γ = 0.072 N/m) AUSM+-up order 2 is stable to 0.564 with the
 #: plain pressure force and to 0.536 with the consistent one (numerics.consistent_pressure =
 #: "always", unstable at 0.550). The limit keeps a margin below the smallest measured value.
+#: These scans start from a uniform density: a perturbed one grows above a CFL number of about
+#: 0.45 from AUSM+-up's pressure diffusion, whose own limit the time step enforces
+#: (fvpm.solver.stability, docs/method.md §8).
 CFL_MAX = {"ausm+up": 0.5, "rusanov": 1.0}
 
 #: Largest accepted numerics.substeps (Runge–Kutta steps on one geometry, the acoustic
@@ -133,8 +150,9 @@ SUBSTEPS_MAX = 4
 #: in its first 3 ms) failed at t = 3.7 ms with 2 sub-steps at CFL 0.5, its particles moving
 #: about 0.2 h per geometry (one Runge–Kutta step at CFL 0.5 moves them 0.08 h at Mach 0.2);
 #: with it alone, at t = 14.3 ms, the linear volume continuation of a nearly covered particle
-#: of its random packing turning negative; with both, at 22.8 ms (docs/method.md §8: the
-#: sub-cycle does not suit that case at its CFL of 0.5).
+#: of its random packing turning negative; with both, at 22.8 ms, from the pressure-diffusion
+#: instability that the time step now limits (fvpm.solver.stability; with it the run ends at
+#: 30 ms, docs/method.md §8).
 GEOMETRY_CHANGE_MAX = 0.1
 
 #: A wall normal whose length differs from 1 by more than this is rejected as a typo (normals

@@ -5,19 +5,25 @@ compiled kernels receive the integer codes, so a name is never repeated as a str
 elsewhere.
 """
 
-__all__ = ["FLUXES", "LIMITERS", "UNLIMITED", "INTEGRATORS", "GEOMETRY_UPDATES",
-           "SURFACE_ENERGIES", "PAPER", "PRESSURE_CONSISTENCY"]
+__all__ = ["FLUXES", "AUSM_UP", "LIMITERS", "UNLIMITED", "INTEGRATORS", "SSP_RK2",
+           "GEOMETRY_UPDATES", "SURFACE_ENERGIES", "PAPER", "PRESSURE_CONSISTENCY"]
 
 #: Interface flux (numerics.flux) → kernel code: AUSM+-up (Liou 2006) or Rusanov.
 FLUXES = {"ausm+up": 0, "rusanov": 1}
+AUSM_UP = tuple(FLUXES)[0]
 
 #: Slope limiter of the second-order reconstruction (numerics.limiter) → kernel code.
 LIMITERS = {"van-albada": 0, "minmod": 1, "none": 2}
 #: The unlimited reconstruction, the only one numerics.kappa blends.
 UNLIMITED = tuple(LIMITERS)[2]
 
-#: Explicit SSP Runge–Kutta scheme (numerics.integrator).
-INTEGRATORS = ("ssp-rk3", "ssp-rk2")
+#: Explicit SSP Runge–Kutta scheme (numerics.integrator) → the length s of its stability
+#: interval on the negative real axis: |R(−x)| ≤ 1 for 0 ≤ x ≤ s, with R the growth factor
+#: of one step on dy/dt = λy, x = −λΔt. SSP-RK3: R(z) = 1 + z + z²/2 + z³/6, s the real root
+#: of R(−s) = −1; SSP-RK2: R(z) = 1 + z + z²/2, R(−2) = 1. The time step uses s for the
+#: stiff pressure diffusion of AUSM+-up (fvpm.solver.stability).
+INTEGRATORS = {"ssp-rk3": 2.5127453266183286, "ssp-rk2": 2.0}
+SSP_RK2 = tuple(INTEGRATORS)[1]
 
 #: When the exact geometry is recomputed within a time step (numerics.geometry_update):
 #: once per step at the predicted mid-step positions, reused by every stage (default), or

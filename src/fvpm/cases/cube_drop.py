@@ -44,7 +44,10 @@ PARAMS = {
 #: acoustic-limited (the capillary limit is about 4× larger), so this is 1.6× fewer steps.
 #: Measured on cube-drop-coarse, back to back: 1335 → 840 steps, 3 min 8 s → 1 min 58 s;
 #: pressure jump −6.16 → −6.27 % of 2γ/R, union radius unchanged to 1e-6, the eq-4 volume
-#: mismatch 3.8e-4 → 1.2e-3 (a time error, ∝ Δt²).
+#: mismatch 3.8e-4 → 1.2e-3 (a time error, ∝ Δt²). The time step now also keeps AUSM+-up's
+#: pressure diffusion stable (docs/method.md §8), a limit that sits at a CFL number of about
+#: 0.40–0.42 on this random packing, so most steps are that limit: cube-drop-coarse takes 954
+#: steps instead of 830, Δp −6.25 % instead of −6.73 %, eq-4 mismatch 9.0e-4.
 BASE = {
     "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 2.5},
     "numerics": {"cfl": 0.5},

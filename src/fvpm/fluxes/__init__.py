@@ -19,6 +19,7 @@ from fvpm.fluxes.eos import (
     tait_sound_speed,
 )
 from fvpm.fluxes.riemann import (
+    ausm_up_diffusion_weights,
     ausm_up_flux,
     ausm_up_interface,
     physical_flux,
@@ -37,5 +38,6 @@ __all__ = [
     "rusanov_flux",
     "ausm_up_flux",
     "ausm_up_interface",
+    "ausm_up_diffusion_weights",
     "wall_force",
 ]

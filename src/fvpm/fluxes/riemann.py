@@ -36,6 +36,8 @@ Functions (``@njit(cache=True)``, scalars in, a tuple of 4 floats out, nothing a
 - ``rusanov_flux(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR, pR, cR)``
 - ``ausm_up_flux(<same>, mach_inf)``
 - ``ausm_up_interface(<same>, mach_inf)``  the scalar ingredients of AUSM+-up (diagnostics).
+- ``ausm_up_diffusion_weights(first, second, area, sound_speed, mach_inf)`` (numpy, per
+  pair): AUSM+-up's pressure diffusion as a diffusion of density, for the time step.
 
 Each flux returns (f_mass, f_mx, f_my, f_mz). c is the sound speed of each side, from the EOS
 (``fvpm.fluxes.eos.tait_sound_speed``); it is an argument so that the flux stays EOS-agnostic
@@ -44,6 +46,7 @@ and the caller computes it once per particle, not once per pair.
 
 import math
 
+import numpy as np
 from numba import njit
 
 __all__ = [
@@ -51,6 +54,7 @@ __all__ = [
     "rusanov_flux",
     "ausm_up_flux",
     "ausm_up_interface",
+    "ausm_up_diffusion_weights",
     "AUSM_KP",
     "AUSM_KU",
     "AUSM_SIGMA",
@@ -261,7 +265,11 @@ def ausm_up_flux(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR
     - Explicit time step. The pressure diffusion is a diffusion of ρ, ṁ_p ≈ −(K_p a/f_a) Δρ,
       stiff when f_a is small. With forward Euler / RK2 it needs, on top of the acoustic CFL,
       Δt ≤ f_a V_i / (K_p a Σ_j |Δ_ij|)  (in 1-D, V = Δx, Σ|Δ| = 2:  a Δt/Δx ≤ f_a/(2 K_p),
-      0.38 for M∞ = 0.1; measured thresholds 2–6 % above this bound for M∞ = 0.05–0.2).
+      0.38 for M∞ = 0.1; measured thresholds 2–6 % above this bound for M∞ = 0.05–0.2). In
+      FVPM Σ_j |Δ_ij| is about 4 h_i² (h_i = V_i^(1/3)), so this bound, attained on a chain,
+      is a Δt/h ≈ 0.2 in 3-D; the limit itself, for SSP-RK3 on 3-D packings, is a Δt/h ≈
+      0.35–0.45, below the acoustic CFL of 0.5 the configuration accepts. The solver
+      enforces it (:func:`ausm_up_diffusion_weights`, fvpm.solver.stability).
     - Acoustic damping grows as M∞ decreases: a weak Gaussian pulse (σ = 12 Δx), first order,
       after travelling 200 Δx keeps 0.58 of its linear peak amplitude at M∞ = 0.1, 0.73 at
       M∞ = 1 (Rusanov: 0.65). Wave speeds are unaffected (≤ 0.4 % error).
@@ -284,3 +292,29 @@ def ausm_up_flux(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR
             mdot * uxR + p_half * nx,
             mdot * uyR + p_half * ny,
             mdot * uzR + p_half * nz)
+
+
+def ausm_up_diffusion_weights(first, second, area, sound_speed, mach_inf):
+    """(P,) [m³/s] k_ij: AUSM+-up's pressure diffusion (eq 73) as a diffusion of density,
+    ṁ_p,ij ≤ k_ij (ρ_i − ρ_j) for the mass flux from i to j, linearised about the current
+    state. The time step must resolve it (fvpm.solver.stability).
+
+    first, second, area: (P,) the pairs (i, j) and their interface areas |Δ_ij| [m²];
+    sound_speed: (N,) [m/s] c_i; mach_inf: M∞ of eq 71.
+
+    The pressure-diffusion part of the mass flux (ausm_up_flux: a_½ M_p ρ_upwind |Δ_ij|) is
+
+        ṁ_p,ij = (K_p/f_a) max(1 − σM̄², 0) (ρ_upwind/ρ_½) (p_i − p_j)/a_½ |Δ_ij|,
+
+    and k_ij = (K_p/f_a(M∞)) |Δ_ij| max(c_i, c_j)²/a_½ bounds it: f_a ≥ f_a(M∞) (M_o ≥ M∞
+    in eq 71), the switch is ≤ 1, ρ_upwind/ρ_½ = 1 to the density variation of the weakly
+    compressible regime, and the secant slope (p_i − p_j)/(ρ_i − ρ_j) of the convex Tait
+    law lies between c_i² and c_j² (a_½ = ½(c_i + c_j), as in ausm_up_flux). At rest and
+    uniform density the bound is attained: k_ij = (K_p/f_a(M∞)) a |Δ_ij|.
+    """
+    c = np.asarray(sound_speed, dtype=float)
+    ci, cj = c[first], c[second]
+    mo = min(1.0, float(mach_inf))
+    fa = mo * (2.0 - mo)
+    return (AUSM_KP / fa) * np.asarray(area, dtype=float) * np.maximum(ci, cj) ** 2 \
+        / (0.5 * (ci + cj))

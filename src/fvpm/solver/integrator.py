@@ -64,12 +64,14 @@ import numpy as np
 from fvpm.config import Config
 from fvpm.constants import GEOMETRY_CHANGE_MAX, RESORT_DISORDER
 from fvpm.domain import Domain
+from fvpm.fluxes.riemann import ausm_up_diffusion_weights
 from fvpm.geometry import Geometry, geometry_in_order
 from fvpm.neighbours import cell_ids
-from fvpm.options import PAPER
+from fvpm.options import AUSM_UP, INTEGRATORS, PAPER, SSP_RK2
 from fvpm.solver.consistency import consistency_of
 from fvpm.solver.rhs import RhsParams, right_hand_side, volume_rate
 from fvpm.solver.shifting import shift_velocity
+from fvpm.solver.stability import diffusion_time_step
 from fvpm.solver.state import Rates, State
 from fvpm.surface_tension import surface_tension_flux, wall_surface_force
 from fvpm.validation import check_centres_radii
@@ -126,7 +128,8 @@ class Model:
         #: seconds spent, accumulated: sort, neighbours, geometry, assembly (the geometry),
         #: fluxes (gradients, pair fluxes, gather), surface_tension (eq 29 pair force, when
         #: γ > 0; the free-surface gradient itself is part of 'geometry'), shifting (when
-        #: ale > 0), consistency (the pressure-force correction), integration
+        #: ale > 0), consistency (the pressure-force correction), stability (the
+        #: pressure-diffusion limit of the time step), integration
         self.timings: dict = {}
 
     # -- particles and geometry -----------------------------------------------------------
@@ -233,8 +236,9 @@ class Model:
     # -- time step ----------------------------------------------------------------------------
     def time_step(self, state: State, ev: Evaluation) -> float:
         """Stable Δt (docs/method.md §8): acoustic CFL·h/(c + |C|), viscous factor·h²ρ/μ, capillary
-        factor·√(ρ h³/(2π γ)), with h_i = V_i^(1/3) the particle size, and the damping of
-        the no-slip wall shear (:meth:`_wall_shear_limit`). With numerics.substeps = m > 1, m
+        factor·√(ρ h³/(2π γ)), with h_i = V_i^(1/3) the particle size, the damping of
+        the no-slip wall shear (:meth:`_wall_shear_limit`), and with AUSM+-up the pressure
+        diffusion, factor·s/λ_max (:meth:`_diffusion_limit`). With numerics.substeps = m > 1, m
         times that (the step :meth:`advance` divides into m Runge–Kutta steps), but no more
         than GEOMETRY_CHANGE_MAX·min(h/|ẋ|, V/|V̇|), so that no particle moves more than that
         fraction of its size, or changes its volume by more than that fraction, over the
@@ -251,6 +255,8 @@ class Model:
         if f.surface_tension > 0.0:
             dt = min(dt, nm.capillary_factor * float(np.min(
                 np.sqrt(ev.density * h ** 3 / (2.0 * np.pi * f.surface_tension)))))
+        if nm.flux == AUSM_UP:
+            dt = min(dt, self._diffusion_limit(ev, dt))
         if self._substeps > 1:
             # the fastest relative change of the geometry: travel over size, volume rate
             rate = max(float(np.max(np.maximum(speed, flow) / h)),
@@ -261,6 +267,24 @@ class Model:
             else:
                 dt = self._substeps * dt
         return float(dt)
+
+    def _diffusion_limit(self, ev: Evaluation, cap: float) -> float:
+        """diffusion_factor·s/λ_max (inf where it cannot be below cap, the other limits):
+        AUSM+-up's pressure diffusion is a diffusion of density on the pair graph whose
+        largest rate λ_max (fvpm.solver.stability, with the weights of
+        fvpm.fluxes.riemann.ausm_up_diffusion_weights) an explicit step resolves for
+        Δt λ_max ≤ s, the integrator's stability interval on the negative real axis
+        (fvpm.options.INTEGRATORS)."""
+        clock = time.perf_counter()
+        nm = self.config.numerics
+        pd = ev.geometry.pair_data
+        k = ausm_up_diffusion_weights(pd.first, pd.second, pd.area, ev.sound_speed,
+                                      nm.mach_cutoff)
+        out = diffusion_time_step(pd, k, ev.volume, INTEGRATORS[nm.integrator],
+                                  nm.diffusion_factor, cap)
+        self.timings["stability"] = (self.timings.get("stability", 0.0)
+                                     + time.perf_counter() - clock)
+        return out
 
     def _wall_shear_limit(self, state: State, ev: Evaluation) -> float:
         """1/max_i k_i with k_i = μ Σ_w s_iw/(h_iw m_i) over no-slip walls: the no-slip shear
@@ -295,7 +319,7 @@ class Model:
         ev = stage(state)
         u1 = self._axpy(state, dt, ev.rates)
         ev = stage(u1)
-        if self.config.numerics.integrator == "ssp-rk2":
+        if self.config.numerics.integrator == SSP_RK2:
             return self._axpy(u1, 0.5 * dt, ev.rates, b=0.5, base=state), ev
         u2 = self._axpy(u1, 0.25 * dt, ev.rates, b=0.75, base=state)
         ev = stage(u2)
