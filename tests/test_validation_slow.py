@@ -128,7 +128,7 @@ def cube_drop_coarse(tmp_path_factory):
     return run_case("cube-drop-coarse", tmp_path_factory.mktemp("cube"))["results"]
 
 
-@pytest.mark.xfail(strict=True, reason="union-volume radius 1.894 mm (+9.5 %), Δp −6.2 %")
+@pytest.mark.xfail(strict=True, reason="union-volume radius 1.894 mm (+9.5 %), Δp −6.25 %")
 def test_cube_drop_coarse_targets(cube_drop_coarse):
     """Issue targets (coarse): radius within 2 % of 1.73 mm, Δp within 5 % of 2γ/R."""
     assert abs(cube_drop_coarse["final_radius_error"]) < 0.02
@@ -136,8 +136,9 @@ def test_cube_drop_coarse_targets(cube_drop_coarse):
 
 
 def test_cube_drop_coarse_becomes_a_sphere(cube_drop_coarse):
-    """Sphericity rises from 0.79 to above 0.9 (measured 0.94) and Δp is within 10 % of
-    Young–Laplace (measured −6.2 %); mass and momentum are conserved to round-off."""
+    """Sphericity rises from 0.79 to above 0.9 (measured 0.970; 0.945 before the time step
+    kept the pressure diffusion stable) and Δp is within 10 % of Young–Laplace (measured
+    −6.25 %); mass and momentum are conserved to round-off."""
     assert cube_drop_coarse["sphericity_initial"] < 0.8
     assert cube_drop_coarse["sphericity"] > 0.9
     assert abs(cube_drop_coarse["pressure_jump_error"]) < 0.10
