@@ -18,9 +18,16 @@ the viscous or capillary factor needs --set values that make that limit bind. Th
 the scanned limit binds, 1 where another one does). A run lands its steps on its diagnostics
 rows (every t_end/10), so --t-end must be long enough for the step at --hi to fit (checked).
 
+With AUSM+-up the time step also keeps the linear stability limit of its pressure diffusion
+(fvpm.solver.stability), which on the free-drop scene caps the step at a CFL number of about
+0.41, so a scan of numerics.cfl above that finds the run stable: --without-diffusion-limit
+lifts it, to find the acoustic factor's own threshold (the values in docs/method.md §8 were
+measured before the limit existed). The runs start from a uniform density, where that
+instability has only round-off to grow from (docs/method.md §8).
+
 Run:  python benchmarks/stability_scan.py [--case free-drop] [--t-end 5e-3] [--tol 0.02]
           [--key numerics.cfl] [--hi 1.0] [--fluxes ausm+up rusanov] [--orders 1 2]
-          [--updates mid-step every-stage] [--set KEY=VALUE ...]
+          [--updates mid-step every-stage] [--without-diffusion-limit] [--set KEY=VALUE ...]
 """
 
 import argparse
@@ -32,6 +39,7 @@ import tempfile
 import fvpm.config
 from fvpm.cases import run_case
 from fvpm.options import FLUXES, GEOMETRY_UPDATES
+from fvpm.solver import Model
 
 
 def _run(case, overrides):
@@ -70,9 +78,13 @@ def main(argv=None):
     p.add_argument("--fluxes", nargs="+", default=list(FLUXES), choices=list(FLUXES))
     p.add_argument("--updates", nargs="+", default=list(GEOMETRY_UPDATES),
                    choices=list(GEOMETRY_UPDATES))
+    p.add_argument("--without-diffusion-limit", action="store_true",
+                   help="lift the pressure-diffusion limit of the time step (module docstring)")
     args = p.parse_args(argv)
     logging.disable(logging.WARNING)
     _lift_accepted_range(args.key, args.hi)
+    if args.without_diffusion_limit:
+        Model._diffusion_limit = lambda self, ev, cap: float("inf")
     base = args.overrides + [f"run.t_end={args.t_end}", f"run.output_interval={args.t_end / 10}",
                              "run.snapshot_interval=0.0"]
     print(f"case {args.case}, t_end {args.t_end} s, scanning {args.key}", flush=True)
