@@ -74,8 +74,8 @@ def diffusion_time_step(pd, weights, volume, interval: float, factor: float,
     are skipped. interval: s of the integrator; factor: numerics.diffusion_factor."""
     if len(weights) == 0:
         return np.inf
-    rate = _rates(pd, weights, volume)
-    if factor * interval / (2.0 * rate.max()) >= cap:
+    top = float(_rates(pd, weights, volume).max())
+    if top <= 0.0 or factor * interval / (2.0 * top) >= cap:
         return np.inf
     return factor * interval / diffusion_spectral_radius(pd, weights, volume)
 
