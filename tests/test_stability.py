@@ -79,7 +79,8 @@ def test_spectral_radius_of_a_packing(ratio):
     lam = diffusion_spectral_radius(pd, k, g.volume)
     exact = _dense_radius(pd.first, pd.second, k, g.volume)
     assert 0.98 * exact <= lam <= exact * (1.0 + 1e-12)
-    rate = (np.bincount(pd.first, k, len(radii)) + np.bincount(pd.second, k, len(radii))) / g.volume
+    n = len(radii)
+    rate = (np.bincount(pd.first, k, n) + np.bincount(pd.second, k, n)) / g.volume
     assert rate.max() <= exact <= 2.0 * rate.max()
 
 
@@ -93,7 +94,8 @@ def test_step_limit_skips_the_iterations_only_where_it_cannot_bind():
     s = INTEGRATORS["ssp-rk3"]
     full = diffusion_time_step(pd, k, g.volume, s, 0.9)
     assert full == 0.9 * s / diffusion_spectral_radius(pd, k, g.volume)
-    rate = (np.bincount(pd.first, k, len(radii)) + np.bincount(pd.second, k, len(radii))) / g.volume
+    n = len(radii)
+    rate = (np.bincount(pd.first, k, n) + np.bincount(pd.second, k, n)) / g.volume
     proven = 0.9 * s / (2.0 * rate.max())
     assert proven < full
     assert diffusion_time_step(pd, k, g.volume, s, 0.9, cap=0.999 * proven) == np.inf
@@ -119,7 +121,8 @@ def test_time_step_keeps_the_pressure_diffusion_stable():
     config = load_case_config("free-drop", ["fluid.gravity=[0.0, 0.0, 0.0]",
                                             "fluid.viscosity=0.0", "numerics.cfl=0.5"])
     model = Model(config, domain=domain)
-    state = model.prepare(fluid_state(centres, radii, RHO0, np.zeros_like(centres), domain))
+    rho0, a = config.fluid.density, config.fluid.sound_speed
+    state = model.prepare(fluid_state(centres, radii, rho0, np.zeros_like(centres), domain))
     ev = model.evaluate(state)
     pd = ev.geometry.pair_data
     k = ausm_up_diffusion_weights(pd.first, pd.second, pd.area, ev.sound_speed,
@@ -127,7 +130,7 @@ def test_time_step_keeps_the_pressure_diffusion_stable():
     limit = INTEGRATORS[config.numerics.integrator] / _dense_radius(pd.first, pd.second, k,
                                                                      ev.volume)
     dt = model.time_step(state, ev)
-    acoustic = config.numerics.cfl * float(np.cbrt(ev.volume).min()) / A
+    acoustic = config.numerics.cfl * float(np.cbrt(ev.volume).min()) / a
     assert 0.9 * limit <= dt <= 0.9 * limit / 0.98 and dt < acoustic
     rng = np.random.default_rng(7)
     perturbed = state.with_(mass=state.mass * (1.0 + 1e-7 * rng.standard_normal(len(radii))))
@@ -136,7 +139,7 @@ def test_time_step_keeps_the_pressure_diffusion_stable():
         u = perturbed
         for _ in range(count):
             u, e = model.advance(u, step)
-            amplitude = float(np.abs(e.density / RHO0 - 1.0).max())
+            amplitude = float(np.abs(e.density / rho0 - 1.0).max())
             if amplitude > 1e-4:       # grown a thousandfold: stop before it blows up
                 break
         return amplitude
