@@ -333,7 +333,9 @@ def bad_wall_inputs():
 @_st.composite
 def balls_and_walls(draw, max_balls=4):
     """2–max_balls balls and 1–3 walls of random orientation, each wall at a random height
-    below the lowest centre (so every centre is inside H and most balls are cut)."""
+    below the lowest centre (so every centre is inside H and most balls are cut). A wall
+    facing the way of an earlier one is dropped: two drawn normals can coincide (both
+    defaulted to +z, or equal floats), and the same plane given twice is refused as input."""
     n = draw(_st.integers(2, max_balls))
     coords = _st.floats(-0.6, 0.6, allow_nan=False)
     centres = np.array([[draw(coords) for _ in range(3)] for _ in range(n)])
@@ -344,6 +346,8 @@ def balls_and_walls(draw, max_balls=4):
         if np.linalg.norm(v) < 0.1:
             v = np.array([0.0, 0.0, 1.0])
         v = v / np.linalg.norm(v)
+        if any(np.dot(v, u) > 1 - 1e-9 for u in normals):
+            continue
         points.append((np.min(centres @ v) - draw(_st.floats(0.02, 0.8))) * v)
         normals.append(v)
     return centres, radii, (np.array(points), np.array(normals))
