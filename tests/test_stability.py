@@ -49,6 +49,24 @@ def test_weights_are_the_mass_flux_of_a_small_density_jump_at_rest(minf):
     assert flux == pytest.approx(k * (ri - rj), rel=1e-5)
 
 
+@pytest.mark.parametrize("name", INTEGRATORS)
+def test_stability_interval_of_each_integrator(name):
+    """INTEGRATORS[name] = s, the end of the stability interval on the negative real axis:
+    |R(−x)| ≤ 1 on [0, s] and > 1 just beyond, R the growth factor of one step on y' = λy
+    computed here by taking that step (no closed form assumed)."""
+    def growth(x):                      # one step of the scheme on y' = −x y, y(0) = 1, Δt = 1
+        u1 = 1.0 - x
+        if name == "ssp-rk2":
+            return 0.5 + 0.5 * (u1 - x * u1)
+        u2 = 0.75 + 0.25 * (u1 - x * u1)
+        return 1.0 / 3.0 + 2.0 / 3.0 * (u2 - x * u2)
+
+    s = INTEGRATORS[name]
+    inside = np.linspace(0.0, s, 2001)
+    assert max(abs(growth(x)) for x in inside) <= 1.0 + 1e-12
+    assert abs(growth(s * (1.0 + 1e-6))) > 1.0
+
+
 def test_spectral_radius_of_a_chain_is_the_closed_form():
     """A chain of n equal particles (a path graph, bipartite): λ_max = (k/V)(2 + 2 cos(π/n)),
     Gershgorin's bound 4k/V approached as n grows; with n ≤ LANCZOS_ITERATIONS the Krylov space

@@ -23,8 +23,10 @@ Bounds, with r_i = K_i/V_i and K_i = Σ_j k_ij the rate of particle i alone:
   bound is unstable on a bipartite arrangement.
 
 So λ_max itself is computed: :func:`diffusion_spectral_radius` runs a fixed number of
-Lanczos iterations (LANCZOS_ITERATIONS) on S from a fixed pseudo-random start (the result
-depends only on the state: a run resumed from a checkpoint continues bit for bit) and
+Lanczos iterations (LANCZOS_ITERATIONS; Lanczos, J. Res. Nat. Bur. Standards 45, 1950: the
+top eigenvalue of the tridiagonal matrix they build, the top Ritz value, is the largest
+Rayleigh quotient of S over the Krylov space) on S from a fixed pseudo-random start (the
+result depends only on the state: a run resumed from a checkpoint continues bit for bit) and
 returns the larger of the top Ritz value and max r_i, both lower bounds of λ_max that
 converge to it or bound it closely (measured after 20 iterations: 0.985–0.999 of λ_max on
 50 jittered lattices of 216 and 1000 particles, 0.9995 on the cube drop's 5864). The time step
@@ -74,10 +76,13 @@ def diffusion_time_step(pd, weights, volume, interval: float, factor: float,
     are skipped. interval: s of the integrator; factor: numerics.diffusion_factor."""
     if len(weights) == 0:
         return np.inf
-    top = float(_rates(pd, weights, volume).max())
+    weights = np.ascontiguousarray(weights, dtype=np.float64)
+    volume = np.asarray(volume, dtype=np.float64)
+    rate = _rates(pd, weights, volume)
+    top = float(rate.max())
     if top <= 0.0 or factor * interval / (2.0 * top) >= cap:
         return np.inf
-    return factor * interval / diffusion_spectral_radius(pd, weights, volume)
+    return factor * interval / _lanczos(pd, weights, volume, rate, LANCZOS_ITERATIONS)
 
 
 def _rates(pd, weights, volume):
@@ -95,12 +100,17 @@ def diffusion_spectral_radius(pd, weights, volume,
     pd: the pairs (fvpm.geometry.PairData: first, second and their CSR); weights: (P,)
     [m³/s] k_ij ≥ 0; volume: (N,) [m³]. 0 when there are no pairs.
     """
-    n = len(volume)
     if len(weights) == 0:
         return 0.0
     weights = np.ascontiguousarray(weights, dtype=np.float64)
     volume = np.asarray(volume, dtype=np.float64)
-    rate = _rates(pd, weights, volume)
+    return _lanczos(pd, weights, volume, _rates(pd, weights, volume), iterations)
+
+
+def _lanczos(pd, weights, volume, rate, iterations):
+    """max(top Ritz value of ``iterations`` Lanczos steps on S, max r_i) for
+    diffusion_spectral_radius; rate: r_i, the diagonal of S."""
+    n = len(volume)
     neighbour, coefficient = _rows(pd, weights, 1.0 / np.sqrt(volume))
     basis = np.empty((min(iterations, n) + 1, n))
     q = np.random.default_rng(0).standard_normal(n)
