@@ -25,6 +25,7 @@ from fvpm.fluxes import (
     tait_pressure,
     tait_sound_speed,
 )
+from fvpm.fluxes.eos import MAX_PRODUCT_POWER, power
 from fvpm.fluxes.riemann import (
     AUSM_BETA,
     AUSM_KP,
@@ -58,6 +59,23 @@ def test_eos_reference_state_is_exact(rho0, a, gamma):
     assert tait_pressure(rho0, rho0, a, gamma) == 0.0
     assert tait_density(0.0, rho0, a, gamma) == rho0
     assert tait_sound_speed(rho0, rho0, a, gamma) == a
+
+
+@pytest.mark.parametrize("e", [1.0, 2.0, 3.0, 5.0, 7.0, 0.2, 1.4, 3.5, 8.0])
+def test_power_against_extended_precision(e):
+    """power(x, e) takes products for whole e ≤ MAX_PRODUCT_POWER and pow otherwise; both
+    against numpy's 80-bit long double power on the weakly and strongly compressed range."""
+    x = np.linspace(0.5, 2.0, 20001)
+    fast = np.array([power(v, e) for v in x])
+    exact = np.power(x.astype(np.longdouble), np.longdouble(e))
+    ulps = np.abs((fast - exact) / np.spacing(fast)).astype(np.float64)
+    # measured max 4.22 ulp for x⁷ (four products), 1.29 for x³, 0.5 for x² and x⁵ ≤ 2.7;
+    # pow ≤ 0.7: 5 ulp. A wrong product (x⁶ for x⁷) would be off by ~1e15 ulp.
+    assert ulps.max() < 5.0
+    assert power(1.0, e) == 1.0     # hence p(ρ0) = 0 and c(ρ0) = a exactly
+    if not (e <= MAX_PRODUCT_POWER and e == int(e)):
+        # the pow branch is the formula itself (Python's float power: libm pow, as numba's)
+        assert np.array_equal(fast, [v ** e for v in x])
 
 
 @pytest.mark.parametrize("rho0,a,gamma", EOS_CASES)

@@ -10,7 +10,7 @@ import pytest
 
 from fvpm.cases import load_case_config
 from fvpm.domain import Domain
-from fvpm.fluxes import ausm_up_flux, tait_pressure, tait_sound_speed
+from fvpm.fluxes import ausm_up_flux, sound_speed, tait_pressure, tait_sound_speed
 from fvpm.fluxes.riemann import ausm_up_diffusion_weights
 from fvpm.geometry import compute_geometry
 from fvpm.geometry.pairs import PairData, pair_csr
@@ -93,7 +93,7 @@ def test_spectral_radius_of_a_packing(ratio):
     pd = g.pair_data
     rho = RHO0 * (1.0 + 0.03 * np.random.default_rng(1).uniform(-1.0, 1.0, len(radii)))
     k = ausm_up_diffusion_weights(pd.first, pd.second, pd.area,
-                                  tait_sound_speed(rho, RHO0, A, GAMMA), 0.1)
+                                  sound_speed(rho, RHO0, A, GAMMA), 0.1)
     lam = diffusion_spectral_radius(pd, k, g.volume)
     exact = _dense_radius(pd.first, pd.second, k, g.volume)
     assert 0.98 * exact <= lam <= exact * (1.0 + 1e-12)

@@ -9,6 +9,7 @@ water. The state is barotropic (isothermal model, no energy equation), so ρ alo
 
 Functions (all ``@njit(cache=True)``, scalar float64 in, float64 out, nothing allocated):
 
+- ``power(x, e)``                            x^e, by products for whole e (γ = 7 of water).
 - ``tait_pressure(rho, rho0, a, gamma)``     p(ρ), eq 2.
 - ``tait_sound_speed(rho, rho0, a, gamma)``  c(ρ) = sqrt(dp/dρ) = a (ρ/ρ0)^((γ−1)/2).
 - ``tait_density(p, rho0, a, gamma)``        the inverse ρ(p) = ρ0 (1 + γ p / (ρ0 a²))^(1/γ),
@@ -21,9 +22,15 @@ Domain: ρ > 0, and p > −ρ0 a²/γ (the Tait "cavitation" limit where ρ(p) �
 powers of negative numbers give NaN; nothing is clamped silently.
 """
 
+import math
+
 from numba import njit, vectorize
 
+#: the largest whole exponent that :func:`power` evaluates by products
+MAX_PRODUCT_POWER = 7.0
+
 __all__ = [
+    "power",
     "tait_pressure",
     "tait_sound_speed",
     "tait_density",
@@ -33,6 +40,27 @@ __all__ = [
 ]
 
 
+@njit(cache=True, inline="always")
+def power(x, e):
+    """x^e (x > 0). For a whole e in 1 … MAX_PRODUCT_POWER (water's γ = 7 and its
+    (γ − 1)/2 = 3) by binary exponentiation: four products for x⁷, two for x³, within 5 ulp
+    of the exact power (measured 4.2 for x⁷ and 1.3 for x³ on [0.5, 2], tests/test_fluxes.py;
+    pow: 0.7), where the libm pow took about a third of the interface flux's time (four calls
+    per pair). Other exponents: pow."""
+    if 1.0 <= e <= MAX_PRODUCT_POWER and e == math.floor(e):
+        n = int(e)
+        out = 1.0
+        base = x
+        while True:
+            if n & 1:
+                out *= base
+            n >>= 1
+            if n == 0:
+                return out
+            base *= base
+    return x ** e
+
+
 @njit(cache=True)
 def tait_pressure(rho, rho0, a, gamma):
     """Gauge pressure p = ρ0 a²/γ ((ρ/ρ0)^γ − 1) (paper eq 2); p(ρ0) = 0 exactly.
@@ -40,7 +68,7 @@ def tait_pressure(rho, rho0, a, gamma):
     Near ρ0 the bracket loses relative precision (it is ≈ γ δ for ρ = ρ0(1+δ)): the absolute
     error of p stays at ~ ρ0 a² · 1e-16, i.e. far below any pressure that matters.
     """
-    return rho0 * a * a / gamma * ((rho / rho0) ** gamma - 1.0)
+    return rho0 * a * a / gamma * (power(rho / rho0, gamma) - 1.0)
 
 
 @njit(cache=True)
@@ -49,7 +77,7 @@ def tait_sound_speed(rho, rho0, a, gamma):
 
     dp/dρ = ρ0 a²/γ · γ ρ^(γ−1)/ρ0^γ = a² (ρ/ρ0)^(γ−1).
     """
-    return a * (rho / rho0) ** (0.5 * (gamma - 1.0))
+    return a * power(rho / rho0, 0.5 * (gamma - 1.0))
 
 
 @njit(cache=True)

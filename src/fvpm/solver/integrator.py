@@ -69,7 +69,7 @@ from fvpm.geometry import Geometry, geometry_in_order
 from fvpm.neighbours import cell_ids
 from fvpm.options import AUSM_UP, INTEGRATORS, PAPER, SSP_RK2
 from fvpm.solver.consistency import consistency_of
-from fvpm.solver.rhs import RhsParams, right_hand_side, volume_rate
+from fvpm.solver.rhs import RhsParams, renormalisation, right_hand_side, volume_rate
 from fvpm.solver.shifting import shift_velocity
 from fvpm.solver.stability import diffusion_time_step
 from fvpm.solver.state import Rates, State
@@ -164,10 +164,11 @@ class Model:
         return self._evaluation(state, g, g.volume, self._surface_forces(state, g),
                                 self._shift(state, g), self._consistency(g))
 
-    def _evaluation(self, state, g, volume, surface_forces, shift, consistency) -> Evaluation:
+    def _evaluation(self, state, g, volume, surface_forces, shift, consistency,
+                    renorm=None) -> Evaluation:
         clock = time.perf_counter()
         r = right_hand_side(state, g, volume, self.params, *surface_forces, shift=shift,
-                            consistency=consistency)
+                            consistency=consistency, renorm=renorm)
         self.timings["fluxes"] = self.timings.get("fluxes", 0.0) + time.perf_counter() - clock
         return Evaluation(g, volume, r.density, r.pressure, r.sound_speed, r.rates)
 
@@ -344,12 +345,22 @@ class Model:
         t_mid = state.t + 0.5 * dt
         forces = self._surface_forces(state, g)
         consistency = self._consistency(g)
+        renorm = self._renormalisation(g)
 
         def stage(u):
             return self._evaluation(u, g, g.volume + (u.t - t_mid) * vdot, forces, shift,
-                                    consistency)
+                                    consistency, renorm)
 
         return stage, shift
+
+    def _renormalisation(self, g: Geometry):
+        """M_i⁻¹ of the geometry g for all its stages (None where no gradient is needed)."""
+        if not self.params.gradients:
+            return None
+        clock = time.perf_counter()
+        out = renormalisation(g.pair_data, len(g.volume))
+        self.timings["fluxes"] = self.timings.get("fluxes", 0.0) + time.perf_counter() - clock
+        return out
 
     def _predictor_velocity(self, state: State, shift) -> np.ndarray:
         """ẋ_n of the mid-step prediction: the prescribed velocity, or the fluid velocity plus

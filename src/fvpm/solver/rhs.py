@@ -76,7 +76,8 @@ from fvpm.options import FLUXES, LIMITERS, PRESSURE_CONSISTENCY, UNLIMITED
 from fvpm.solver.consistency import consistency_forces
 from fvpm.solver.state import Rates
 
-__all__ = ["Scheme", "RhsParams", "StageResult", "right_hand_side", "gradients",
+__all__ = ["Scheme", "RhsParams", "StageResult", "Renormalisation", "right_hand_side",
+           "renormalisation", "gradients",
            "pair_fluxes", "gather", "volume_rate"]
 
 FLUX_RUSANOV = FLUXES["rusanov"]
@@ -144,7 +145,8 @@ class StageResult(NamedTuple):
 
 
 def right_hand_side(state, geometry, volume, params: RhsParams, surface_flux=None,
-                    surface_wall_force=None, shift=None, consistency=None) -> StageResult:
+                    surface_wall_force=None, shift=None, consistency=None,
+                    renorm=None) -> StageResult:
     """L(U) of eq 3–7 at ``state`` on ``geometry`` (its pair data, B_i and wall shares), with
     the particle volumes ``volume`` (N,) [m³] that define the density ρ_i = m_i/V_i.
 
@@ -154,7 +156,9 @@ def right_hand_side(state, geometry, volume, params: RhsParams, surface_flux=Non
     added to the wall force; shift: optional (N, 3) [m/s] particle-shifting velocity
     (:mod:`fvpm.solver.shifting`) added to the fluid velocity to give ẋ (ALE);
     consistency: optional :class:`fvpm.solver.consistency.Consistency` of this geometry, the
-    pressure-force correction (its wall part is added to the wall force).
+    pressure-force correction (its wall part is added to the wall force); renorm: the
+    :class:`Renormalisation` of this geometry where the caller keeps it for several stages
+    (None: computed here when gradients are needed).
     """
     pd = geometry.pair_data
     sc = params.scheme
@@ -167,7 +171,9 @@ def right_hand_side(state, geometry, volume, params: RhsParams, surface_flux=Non
     xdot = (np.ascontiguousarray(params.prescribed_velocity(state.positions, state.t))
             if prescribed else vel)
     if params.gradients:
-        grad = gradients(np.column_stack([rho, vel]), pd, volume)
+        if renorm is None:
+            renorm = renormalisation(pd, n)
+        grad = gradients(np.column_stack([rho, vel]), pd, volume, renorm)
     else:
         grad = np.zeros((n, 4, 3))
     exposed = geometry.boundary - geometry.wall_vector     # E_i (module docstring)
@@ -212,45 +218,70 @@ def _first_cofactors(m):
     return det, c00, c01, c02
 
 
+class Renormalisation(NamedTuple):
+    """M_i⁻¹ of one geometry, shared by every stage on it: inverse (N, 3, 3) [1/m³] (zero
+    where det M_i = 0) and det (N,) [m⁹] of M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i)."""
+
+    inverse: np.ndarray
+    det: np.ndarray
+
+
 @njit(cache=True, parallel=True)
-def gradients(fields, pd, volume):
+def renormalisation(pd, n):
+    """The :class:`Renormalisation` of the pairs ``pd`` of n particles. M_i depends on the
+    geometry only, so a step that keeps one geometry for its stages (mid-step, sub-cycle)
+    computes it once; the stages then sum only the field differences (:func:`gradients`)."""
+    inverse = np.zeros((n, 3, 3))
+    det = np.zeros(n)
+    for i in prange(pd.n_owned):
+        m = np.zeros((3, 3))
+        for s in range(pd.start[i], pd.start[i + 1]):
+            # the pair's ½ Δ_ac ⊗ d_ac is the same for a and c (both factors change sign), so
+            # the sign of the entry is not needed
+            add_half_moment(m, pd, pd.pair[s])
+        d, c00, c01, c02 = _first_cofactors(m)
+        det[i] = d
+        if d != 0.0:
+            # inverse of m by cofactors
+            inverse[i, 0, 0] = c00 / d
+            inverse[i, 1, 0] = c01 / d
+            inverse[i, 2, 0] = c02 / d
+            inverse[i, 0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) / d
+            inverse[i, 1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) / d
+            inverse[i, 2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) / d
+            inverse[i, 0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) / d
+            inverse[i, 1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) / d
+            inverse[i, 2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) / d
+    return Renormalisation(inverse, det)
+
+
+@njit(cache=True, parallel=True)
+def gradients(fields, pd, volume, renorm):
     """Renormalised FVPM gradients of the columns of ``fields`` (N, K): returns (N, K, 3).
 
-    Falls back to the plain FVPM gradient (1/V_i)·b_i where M_i is near singular
-    (|det M_i| < GRADIENT_DET_TOL·V_i³: too few or coplanar neighbours).
+    renorm: the :class:`Renormalisation` of ``pd``. Falls back to the plain FVPM gradient
+    (1/V_i)·b_i where M_i is near singular (|det M_i| < GRADIENT_DET_TOL·V_i³: too few or
+    coplanar neighbours), with V_i = volume[i] (the stage's volume).
     """
     n, nf = fields.shape
     out = np.zeros((n, nf, 3))
+    inv = renorm.inverse
     for i in prange(pd.n_owned):
-        m = np.zeros((3, 3))
         b = np.zeros((nf, 3))
         for s in range(pd.start[i], pd.start[i + 1]):
             p = pd.pair[s]
             a, c = pd.first[p], pd.second[p]
-            # the pair's contribution ½ Δ_ac ⊗ d_ac and ½ (φ_c − φ_a) Δ_ac is the same for a
-            # and c (both factors change sign), so the sign of the entry is not needed
-            add_half_moment(m, pd, p)
+            # ½ (φ_c − φ_a) Δ_ac is the same for a and c (both factors change sign)
             for k in range(nf):
                 df = 0.5 * (fields[c, k] - fields[a, k])
                 for r in range(3):
                     b[k, r] += df * pd.delta[p, r]
-        det, c00, c01, c02 = _first_cofactors(m)
         v = volume[i]
-        if abs(det) > GRADIENT_DET_TOL * v * v * v:
-            # inverse of m by cofactors
-            inv = np.empty((3, 3))
-            inv[0, 0] = c00 / det
-            inv[1, 0] = c01 / det
-            inv[2, 0] = c02 / det
-            inv[0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) / det
-            inv[1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) / det
-            inv[2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) / det
-            inv[0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) / det
-            inv[1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) / det
-            inv[2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) / det
+        if abs(renorm.det[i]) > GRADIENT_DET_TOL * v * v * v:
             for k in range(nf):
                 for r in range(3):
-                    out[i, k, r] = inv[r, 0] * b[k, 0] + inv[r, 1] * b[k, 1] + inv[r, 2] * b[k, 2]
+                    out[i, k, r] = (inv[i, r, 0] * b[k, 0] + inv[i, r, 1] * b[k, 1]
+                                    + inv[i, r, 2] * b[k, 2])
         else:
             for k in range(nf):
                 for r in range(3):
