@@ -760,3 +760,49 @@ def test_find_neighbours_empty_and_single(n):
     assert nb.start.tolist() == [0] * (n + 1)
     assert nb.index.shape == (0,) and nb.reverse.shape == (0,) and nb.pairs.shape == (0, 2)
     assert nb.counts.tolist() == [0] * n
+
+
+# --------------------------------------------------------------------------- reference point
+
+
+def _pole_reference(u, h_over_r):
+    """The documented rule of the pole search, one candidate at a time in numpy: the first
+    candidate with the largest margin min_c |p̂·u_c − h_c/r|, stopping at the first with
+    POLE_MARGIN_GOOD; the dense set only where the first set's best is below
+    POLE_MARGIN_FALLBACK."""
+    from fvpm.constants import POLE_MARGIN_FALLBACK, POLE_MARGIN_GOOD
+    from fvpm.geometry.sphere import N_POLES_FIRST, POLE_CANDIDATES
+
+    best, choice = -1.0, np.array([0.0, 0.0, 1.0])
+    for lo, hi in ((0, N_POLES_FIRST), (N_POLES_FIRST, POLE_CANDIDATES.shape[1])):
+        if lo > 0 and best >= POLE_MARGIN_FALLBACK:
+            break
+        for k in range(lo, hi):
+            p = POLE_CANDIDATES[:, k]
+            margin = np.abs(p[0] * u[:, 0] + p[1] * u[:, 1] + p[2] * u[:, 2] - h_over_r).min()
+            margin = min(margin, 2.0)
+            if margin > best:
+                best, choice = margin, p
+                if best >= POLE_MARGIN_GOOD:
+                    return choice, best
+    return choice, best
+
+
+@pytest.mark.parametrize("nc,seed", [(3, 0), (12, 1), (56, 2), (56, 3), (400, 4), (1500, 5)])
+def test_pole_search_is_the_one_candidate_at_a_time_rule(nc, seed):
+    """The blocked, vectorised search (fvpm.geometry.sphere._best_pole) chooses bit for bit
+    what the rule gives: few circles (a good candidate early), a lattice-like 56, and crowded
+    spheres that fall back to the dense set."""
+    from fvpm.geometry.sphere import POLE_CANDIDATES, _choose_pole
+
+    rng = np.random.default_rng(seed)
+    u = rng.normal(size=(nc, 3))
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    r = 1.3
+    h = r * rng.uniform(-0.2, 0.9, nc)
+    frame = np.zeros((nc, 18))
+    frame[:, 0:3] = u
+    frame[:, 9] = h
+    px, py, pz, margin = _choose_pole(nc, r, frame, POLE_CANDIDATES)
+    choice, best = _pole_reference(u, h / r)
+    assert (px, py, pz) == tuple(choice) and margin == best

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fvpm.constants import EMPTY_SURFACE_TOL
-from fvpm.geometry.sphere import (FULL, N_POLES_FIRST, POLE_CANDIDATES, STATUS_OK,
+from fvpm.geometry.sphere import (FULL, POLE_CANDIDATES, STATUS_OK,
                                   _choose_pole, partition_sphere, workspace)
 from fvpm.domain import Domain
 from fvpm.validation import check_centres_radii
@@ -187,6 +187,5 @@ def _regroup(i, centre, r, nbrs, ws, nc, n_arcs):
 
 def _pole_of(ws, nc, r):
     """The reference point the kernel chose: the same selection, on the same circles."""
-    px, py, pz, _ = _choose_pole(nc, r, ws.frame, POLE_CANDIDATES[:N_POLES_FIRST],
-                                 POLE_CANDIDATES[N_POLES_FIRST:])
+    px, py, pz, _ = _choose_pole(nc, r, ws.frame, POLE_CANDIDATES)
     return np.array([px, py, pz])
