@@ -806,3 +806,33 @@ def test_pole_search_is_the_one_candidate_at_a_time_rule(nc, seed):
     px, py, pz, margin = _choose_pole(nc, r, frame, POLE_CANDIDATES)
     choice, best = _pole_reference(u, h / r)
     assert (px, py, pz) == tuple(choice) and margin == best
+
+
+def test_relabelled_pairs_are_the_lexsorted_pairs_bit_for_bit():
+    """fvpm.geometry.pairs.relabelled_pairs (compute_geometry's return to the caller's order)
+    against a numpy reference of the same rule: the pairs (min, max) of the new labels in
+    lexicographic order, the vectors of swapped pairs exchanged (Γ) or negated (d, Δ, the
+    surface gradient), with the signs of zeros kept."""
+    from fvpm.domain import Domain
+    from fvpm.geometry import geometry_in_order
+    from fvpm.geometry.pairs import relabelled_pairs
+    from fvpm.particles import cubic_lattice
+
+    rng = np.random.default_rng(8)
+    centres, radii = cubic_lattice(6, 1.0, 1.2, jitter=0.2, seed=8)
+    radii = radii * (1.0 + 0.1 * rng.uniform(size=len(radii)))
+    g = geometry_in_order(centres, radii, Domain.open())
+    pd = g.pair_data
+    perm = rng.permutation(len(radii))
+    a, b = perm[pd.first], perm[pd.second]
+    swap = a > b
+    i, j = np.minimum(a, b), np.maximum(a, b)
+    order = np.lexsort((j, i))
+    sw = swap[order, None]
+    sgn = np.where(sw, -1.0, 1.0)
+    ref = (i[order], j[order], sgn * pd.disp[order],
+           np.where(sw, pd.gamma_ji[order], pd.gamma_ij[order]),
+           np.where(sw, pd.gamma_ij[order], pd.gamma_ji[order]), sgn * pd.delta[order],
+           pd.area[order], sgn * pd.surface_gradient[order])
+    for got, want in zip(relabelled_pairs(pd, perm), ref):
+        assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))

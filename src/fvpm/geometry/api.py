@@ -11,7 +11,7 @@ import numpy as np
 
 from fvpm.domain import Domain
 from fvpm.geometry.kernel import all_spheres, assemble
-from fvpm.geometry.pairs import PairData, pair_csr
+from fvpm.geometry.pairs import PairData, pair_csr, relabelled_pairs
 from fvpm.geometry.sphere import POLE_CANDIDATES, STATUS_DUPLICATE, STATUS_OK, STATUS_POLE
 from fvpm.geometry.walls import check_walls, wall_planes_checked
 from fvpm.neighbours import find_neighbours, spatial_order
@@ -184,21 +184,11 @@ def _permuted(g: Geometry, perm: np.ndarray) -> Geometry:
         out[perm] = a
         return out
 
-    pd = g.pair_data
-    a, b = perm[pd.first], perm[pd.second]
-    swap = a > b
-    i, j = np.where(swap, b, a), np.where(swap, a, b)
-    order = np.lexsort((j, i))
-    sw = swap[order, None]
-    sgn = np.where(sw, -1.0, 1.0)
-    i, j = np.ascontiguousarray(i[order]), np.ascontiguousarray(j[order])
-    start, pair, sign = pair_csr(i, j, n)
-    new = PairData(
-        i, j, sgn * pd.disp[order],
-        np.where(sw, pd.gamma_ji[order], pd.gamma_ij[order]),
-        np.where(sw, pd.gamma_ij[order], pd.gamma_ji[order]),
-        sgn * pd.delta[order], pd.area[order], sgn * pd.surface_gradient[order],
-        start, pair, sign, n)
+    first, second, disp, gamma_ij, gamma_ji, delta, area, grad = relabelled_pairs(
+        g.pair_data, perm)
+    start, pair, sign = pair_csr(first, second, n)
+    new = PairData(first, second, disp, gamma_ij, gamma_ji, delta, area, grad, start, pair,
+                   sign, n)
     return Geometry(
         boundary=particles(g.boundary), exposed_area=particles(g.exposed_area),
         exposed_vector=particles(g.exposed_vector), volume=particles(g.volume),

@@ -15,9 +15,9 @@ halo rows. Without decomposition (today) n_owned = N.
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-__all__ = ["PairData", "pair_csr", "pair_partner", "add_half_moment"]
+__all__ = ["PairData", "pair_csr", "pair_partner", "add_half_moment", "relabelled_pairs"]
 
 
 class PairData(NamedTuple):
@@ -91,3 +91,71 @@ def add_half_moment(m, pd, p):
         m[r, 0] += dr * pd.disp[p, 0]
         m[r, 1] += dr * pd.disp[p, 1]
         m[r, 2] += dr * pd.disp[p, 2]
+
+
+@njit(cache=True, parallel=True)
+def relabelled_pairs(pd, perm):
+    """The pair arrays of ``pd`` for the particles relabelled k → perm[k], pairs (i, j), i < j,
+    in lexicographic order: (first, second, disp, gamma_ij, gamma_ji, delta, area,
+    surface_gradient). A pair whose ends swap order has its antisymmetric vectors negated and
+    Γ_ij, Γ_ji exchanged: no arithmetic but sign changes, so the values are exact.
+
+    The order comes from a counting sort by i and an insertion sort by j within each i (a few
+    tens of pairs), and the arrays are written in one pass: the relabelling of
+    :func:`fvpm.geometry.compute_geometry` took 1.7–2.4 µs per ball against 6.8 with numpy's
+    lexsort and fancy indexing (30³ jittered lattice, r/Δx = 1.0, one thread).
+    """
+    n_pairs = pd.first.shape[0]
+    n = perm.shape[0]
+    lo = np.empty(n_pairs, np.int64)
+    hi = np.empty(n_pairs, np.int64)
+    start = np.zeros(n + 1, np.int64)
+    for p in range(n_pairs):
+        a, b = perm[pd.first[p]], perm[pd.second[p]]
+        lo[p] = min(a, b)
+        hi[p] = max(a, b)
+        start[lo[p] + 1] += 1
+    for i in range(n):
+        start[i + 1] += start[i]
+    fill = start[:-1].copy()
+    order = np.empty(n_pairs, np.int64)
+    for p in range(n_pairs):
+        order[fill[lo[p]]] = p
+        fill[lo[p]] += 1
+    for i in prange(n):
+        for e in range(start[i] + 1, start[i + 1]):
+            p = order[e]
+            key = hi[p]
+            f = e - 1
+            while f >= start[i] and hi[order[f]] > key:
+                order[f + 1] = order[f]
+                f -= 1
+            order[f + 1] = p
+    first = np.empty(n_pairs, np.int64)
+    second = np.empty(n_pairs, np.int64)
+    disp = np.empty((n_pairs, 3))
+    gamma_ij = np.empty((n_pairs, 3))
+    gamma_ji = np.empty((n_pairs, 3))
+    delta = np.empty((n_pairs, 3))
+    area = np.empty(n_pairs)
+    grad = np.empty((n_pairs, 3))
+    for q in prange(n_pairs):
+        p = order[q]
+        first[q] = lo[p]
+        second[q] = hi[p]
+        swap = perm[pd.first[p]] > perm[pd.second[p]]
+        area[q] = pd.area[p]
+        for x in range(3):
+            if swap:
+                disp[q, x] = -pd.disp[p, x]
+                gamma_ij[q, x] = pd.gamma_ji[p, x]
+                gamma_ji[q, x] = pd.gamma_ij[p, x]
+                delta[q, x] = -pd.delta[p, x]
+                grad[q, x] = -pd.surface_gradient[p, x]
+            else:
+                disp[q, x] = pd.disp[p, x]
+                gamma_ij[q, x] = pd.gamma_ij[p, x]
+                gamma_ji[q, x] = pd.gamma_ji[p, x]
+                delta[q, x] = pd.delta[p, x]
+                grad[q, x] = pd.surface_gradient[p, x]
+    return first, second, disp, gamma_ij, gamma_ji, delta, area, grad
