@@ -4,6 +4,7 @@ import numpy as np
 from numba import njit, prange
 
 from fvpm.domain.periodic import min_image
+from fvpm.geometry.pairs import empty_pair_arrays
 from fvpm.geometry.sphere import STATUS_OK, partition_sphere, workspace
 
 __all__ = ["all_spheres", "assemble"]
@@ -95,14 +96,8 @@ def assemble(centres, radii, box, start, index, reverse, slot_gamma, slot_area, 
     for k in range(n):
         count[k + 1] += count[k]
     n_pairs = count[n]
-    first = np.empty(n_pairs, np.int64)
-    second = np.empty(n_pairs, np.int64)
-    disp = np.empty((n_pairs, 3))
-    gamma_ij = np.empty((n_pairs, 3))
-    gamma_ji = np.empty((n_pairs, 3))
-    delta = np.empty((n_pairs, 3))
-    area = np.empty(n_pairs)
-    surface_gradient = np.empty((n_pairs, 3))
+    (first, second, disp, gamma_ij, gamma_ji, delta, area,
+     surface_gradient) = empty_pair_arrays(n_pairs)
     pair = np.empty(m, np.int64)
     sign = np.empty(m)
     boundary = np.zeros((n, 3))

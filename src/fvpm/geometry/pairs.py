@@ -17,7 +17,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["PairData", "pair_csr", "pair_partner", "add_half_moment", "relabelled_pairs"]
+__all__ = ["PairData", "pair_csr", "pair_partner", "add_half_moment", "empty_pair_arrays",
+           "relabelled_pairs"]
 
 
 class PairData(NamedTuple):
@@ -93,6 +94,15 @@ def add_half_moment(m, pd, p):
         m[r, 2] += dr * pd.disp[p, 2]
 
 
+@njit(cache=True)
+def empty_pair_arrays(n_pairs):
+    """The uninitialised pair arrays of a :class:`PairData` for n_pairs pairs: first, second,
+    disp, gamma_ij, gamma_ji, delta, area, surface_gradient (shapes as there)."""
+    return (np.empty(n_pairs, np.int64), np.empty(n_pairs, np.int64), np.empty((n_pairs, 3)),
+            np.empty((n_pairs, 3)), np.empty((n_pairs, 3)), np.empty((n_pairs, 3)),
+            np.empty(n_pairs), np.empty((n_pairs, 3)))
+
+
 @njit(cache=True, parallel=True)
 def relabelled_pairs(pd, perm):
     """The pair arrays of ``pd`` for the particles relabelled k → perm[k], pairs (i, j), i < j,
@@ -131,14 +141,7 @@ def relabelled_pairs(pd, perm):
                 order[f + 1] = order[f]
                 f -= 1
             order[f + 1] = p
-    first = np.empty(n_pairs, np.int64)
-    second = np.empty(n_pairs, np.int64)
-    disp = np.empty((n_pairs, 3))
-    gamma_ij = np.empty((n_pairs, 3))
-    gamma_ji = np.empty((n_pairs, 3))
-    delta = np.empty((n_pairs, 3))
-    area = np.empty(n_pairs)
-    grad = np.empty((n_pairs, 3))
+    first, second, disp, gamma_ij, gamma_ji, delta, area, grad = empty_pair_arrays(n_pairs)
     for q in prange(n_pairs):
         p = order[q]
         first[q] = lo[p]
