@@ -730,6 +730,32 @@ def test_find_neighbours_matches_brute_force_random(seed):
     _check_neighbour_list(find_neighbours(centres, radii), centres, radii)
 
 
+def test_find_neighbours_in_several_chunks():
+    """The single-pass search fills its scratch in chunks of at most _CHUNK_ENTRIES candidate
+    slots; a jittered 20³ lattice at r/Δx = 1.2 needs more than twice that, and its lists are
+    those of the brute force, row by row."""
+    from fvpm.neighbours import cell_list
+    from fvpm.particles import cubic_lattice
+
+    centres, radii = cubic_lattice(20, 1.0, 1.2, jitter=0.1, seed=9)
+    box = np.zeros(3)
+    origin, edges, dims = cell_list._grid(centres, radii, box)
+    ids = cell_list._cell_ids(centres, origin, edges, dims, box)
+    cell_start = np.concatenate([[0], np.cumsum(np.bincount(ids, minlength=int(np.prod(dims))))])
+    slots = sum(cell_list._bound(i, centres, origin, edges, dims, box, cell_start)
+                for i in range(len(radii)))
+    assert slots > 2 * cell_list._CHUNK_ENTRIES
+    nb = find_neighbours(centres, radii)
+    assert np.array_equal(nb.index[nb.reverse], _owner(nb))
+    for lo in range(0, len(radii), 200):
+        d = centres[lo:lo + 200, None, :] - centres[None, :, :]
+        near = np.einsum("abk,abk->ab", d, d) < (radii[lo:lo + 200, None] + radii[None, :]) ** 2
+        near[np.arange(near.shape[0]), np.arange(lo, lo + near.shape[0])] = False
+        for a in range(near.shape[0]):
+            i = lo + a
+            assert np.array_equal(nb.index[nb.start[i]:nb.start[i + 1]], np.flatnonzero(near[a]))
+
+
 def test_find_neighbours_nested_and_coincident_centres():
     centres, radii = random_cluster(50, seed=5, max_ratio=10.0)
     centres[10:20] = centres[0]                         # coincident centres
