@@ -48,11 +48,18 @@ PARAMS = {
 #: pressure diffusion stable (docs/method.md §8), a limit that sits at a CFL number of about
 #: 0.40–0.42 on this random packing, so most steps are that limit: cube-drop-coarse takes 954
 #: steps instead of 830, Δp −6.25 % instead of −6.73 %, eq-4 mismatch 9.0e-4.
-BASE = {
+COARSE_BASE = {
     "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 2.5},
     "numerics": {"cfl": 0.5},
     "run": {"t_end": 0.03, "output_interval": 5.0e-4, "snapshot_interval": 2.5e-3},
 }
+#: The full case takes the acoustic sub-cycle of 2 (docs/method.md §8): two Runge–Kutta steps
+#: per geometry, half the geometries. Measured against m = 1 (2026-12-21): Δp −7.73 % against
+#: −7.72 % of 2γ/R, radius +5.30 % both, final sphericity 0.969 against 0.970, in 827 steps
+#: against 1598 and 7 min 42 s to 10 min 6 s on the 2-core machine (its speed varying); the
+#: eq-4 volume mismatch, the time error of the frozen geometry, is 1.5–2.0e-2 against 3.1e-3.
+#: --set numerics.substeps=1 gives one geometry per step.
+BASE = {**COARSE_BASE, "numerics": {**COARSE_BASE["numerics"], "substeps": 2}}
 
 
 def initial_particles(config):
@@ -166,6 +173,6 @@ coarse = SimpleNamespace(
     NAME="cube-drop-coarse",
     DESCRIPTION="cube-drop with 0.3 mm particles (about 1300), for tests",
     PARAMS={**PARAMS, "particle_radius": (0.3e-3, *PARAMS["particle_radius"][1:])},
-    BASE=BASE,
+    BASE=COARSE_BASE,
     run=run,
 )
