@@ -128,8 +128,9 @@ def _axis_cells(c, dim, periodic, out):
 
 
 @njit(cache=True)
-def _visit(i, centres, radii, origin, edges, dims, box, cell_start, cell_members, out, fill):
-    """Count (fill=False) or write (fill=True) the neighbours of i; returns how many."""
+def _searched_cells(i, centres, origin, edges, dims, box, cells):
+    """Fill cells (≥ 27,) with the distinct cells around ball i's (wrapped where periodic),
+    z slowest and x fastest; returns how many."""
     cx = _cell_coord(centres[i, 0], origin[0], edges[0], dims[0], box[0])
     cy = _cell_coord(centres[i, 1], origin[1], edges[1], dims[1], box[1])
     cz = _cell_coord(centres[i, 2], origin[2], edges[2], dims[2], box[2])
@@ -139,23 +140,34 @@ def _visit(i, centres, radii, origin, edges, dims, box, cell_start, cell_members
     nx = _axis_cells(cx, dims[0], box[0] > 0.0, xs)
     ny = _axis_cells(cy, dims[1], box[1] > 0.0, ys)
     nz = _axis_cells(cz, dims[2], box[2] > 0.0, zs)
-    count = 0
+    n = 0
     for a in range(nz):
         for b in range(ny):
             for e in range(nx):
-                c = (zs[a] * dims[1] + ys[b]) * dims[0] + xs[e]
-                for k in range(cell_start[c], cell_start[c + 1]):
-                    j = cell_members[k]
-                    if j == i:
-                        continue
-                    dx = min_image(centres[j, 0] - centres[i, 0], box[0])
-                    dy = min_image(centres[j, 1] - centres[i, 1], box[1])
-                    dz = min_image(centres[j, 2] - centres[i, 2], box[2])
-                    reach = radii[i] + radii[j]
-                    if dx * dx + dy * dy + dz * dz < reach * reach:
-                        if fill:
-                            out[count] = j
-                        count += 1
+                cells[n] = (zs[a] * dims[1] + ys[b]) * dims[0] + xs[e]
+                n += 1
+    return n
+
+
+@njit(cache=True)
+def _visit(i, centres, radii, origin, edges, dims, box, cell_start, cell_members, out):
+    """Write the neighbours of i into out (room for :func:`_bound` of them); returns how
+    many."""
+    cells = np.empty(27, np.int64)
+    count = 0
+    for q in range(_searched_cells(i, centres, origin, edges, dims, box, cells)):
+        c = cells[q]
+        for k in range(cell_start[c], cell_start[c + 1]):
+            j = cell_members[k]
+            if j == i:
+                continue
+            dx = min_image(centres[j, 0] - centres[i, 0], box[0])
+            dy = min_image(centres[j, 1] - centres[i, 1], box[1])
+            dz = min_image(centres[j, 2] - centres[i, 2], box[2])
+            reach = radii[i] + radii[j]
+            if dx * dx + dy * dy + dz * dz < reach * reach:
+                out[count] = j
+                count += 1
     return count
 
 
@@ -163,21 +175,10 @@ def _visit(i, centres, radii, origin, edges, dims, box, cell_start, cell_members
 def _bound(i, centres, origin, edges, dims, box, cell_start):
     """The number of balls in the cells that _visit searches for i: a bound on its
     neighbours (itself included)."""
-    cx = _cell_coord(centres[i, 0], origin[0], edges[0], dims[0], box[0])
-    cy = _cell_coord(centres[i, 1], origin[1], edges[1], dims[1], box[1])
-    cz = _cell_coord(centres[i, 2], origin[2], edges[2], dims[2], box[2])
-    xs = np.empty(3, np.int64)
-    ys = np.empty(3, np.int64)
-    zs = np.empty(3, np.int64)
-    nx = _axis_cells(cx, dims[0], box[0] > 0.0, xs)
-    ny = _axis_cells(cy, dims[1], box[1] > 0.0, ys)
-    nz = _axis_cells(cz, dims[2], box[2] > 0.0, zs)
+    cells = np.empty(27, np.int64)
     total = 0
-    for a in range(nz):
-        for b in range(ny):
-            for e in range(nx):
-                c = (zs[a] * dims[1] + ys[b]) * dims[0] + xs[e]
-                total += cell_start[c + 1] - cell_start[c]
+    for q in range(_searched_cells(i, centres, origin, edges, dims, box, cells)):
+        total += cell_start[cells[q] + 1] - cell_start[cells[q]]
     return total
 
 
@@ -212,7 +213,7 @@ def _csr(centres, radii, origin, edges, dims, box, cell_start, cell_members):
         for i in prange(lo, hi):
             seg = scratch[offset[i - lo]:offset[i - lo + 1]]
             counts[i] = _visit(i, centres, radii, origin, edges, dims, box, cell_start,
-                               cell_members, seg, True)
+                               cell_members, seg)
         found = 0
         for i in range(lo, hi):
             found += counts[i]
