@@ -45,7 +45,7 @@ def power(x, e):
     """x^e (x > 0). For a whole e in 1 … MAX_PRODUCT_POWER (water's γ = 7 and its
     (γ − 1)/2 = 3) by binary exponentiation: four products for x⁷, two for x³, within 5 ulp
     of the exact power (measured 4.2 for x⁷ and 1.3 for x³ on [0.5, 2], tests/test_fluxes.py;
-    pow: 0.7), where the libm pow took about a third of the interface flux's time (four calls
+    pow: 0.7), where the libm pow took about a quarter of the interface flux's time (four calls
     per pair). Other exponents: pow."""
     if 1.0 <= e <= MAX_PRODUCT_POWER and e == math.floor(e):
         n = int(e)

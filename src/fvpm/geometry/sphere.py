@@ -236,8 +236,8 @@ def _best_pole(nc, uh, poles, first, last, best, bx, by, bz, margin):
 
     uh[:, c] = (u_c, h_c/r), packed by :func:`_choose_pole`; poles (3, K) the candidates, one
     row per coordinate, of which first … last − 1 are tried; margin: scratch for POLE_BLOCK
-    of them. The first candidate with the
-    largest margin wins; the search stops at one with POLE_MARGIN_GOOD. The candidates are
+    of them. The first candidate with the largest margin wins; the search stops at one with
+    POLE_MARGIN_GOOD. The candidates are
     taken in blocks of POLE_BLOCK: each circle updates the running minimum of every candidate
     of the block (independent lanes, a loop LLVM vectorises; one minimum per candidate would
     be a floating-point min reduction, which it vectorises only under fast-math), then the
