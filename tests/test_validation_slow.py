@@ -52,7 +52,10 @@ def test_rotating_ball_full(tmp_path):
     res = run_case("rotating-ball", tmp_path)["results"]
     assert res["kinematic"]["volume_change_relative_max"] < 1e-12
     assert res["kinematic"]["eq4_rate_relative_max"] < 1e-12
-    assert 2.5 < res["volume_mismatch_order_in_dt"] < 3.5
+    # the default mid-step geometry is a midpoint rule in time: second order (measured 2.00;
+    # 1.93–1.99 with the sub-cycle, docs/method.md §8). This bound was 2.5–3.5 while the
+    # geometry was recomputed at every stage of SSP-RK3 (third order, "every-stage").
+    assert 1.8 < res["volume_mismatch_order_in_dt"] < 2.3
 
 
 def test_free_drop_full(tmp_path):
