@@ -57,8 +57,8 @@ COARSE_BASE = {
 #: per geometry, half the geometries. Measured against m = 1 (2026-12-21): Δp −7.73 % against
 #: −7.72 % of 2γ/R, radius +5.30 % both, final sphericity 0.969 against 0.970, in 827 steps
 #: against 1598 and 7 min 42 s to 10 min 6 s on the 2-core machine (its speed varying; 8 min
-#: 48 s for `fvpm run cube-drop`); the
-#: eq-4 volume mismatch, the time error of the frozen geometry, is 1.5–2.0e-2 against 3.1e-3.
+#: 48 s for `fvpm run cube-drop`); the eq-4 volume mismatch, the time error of the frozen
+#: geometry, is 1.5–2.0e-2 against 3.1e-3.
 #: --set numerics.substeps=1 gives one geometry per step.
 BASE = {**COARSE_BASE, "numerics": {**COARSE_BASE["numerics"], "substeps": 2}}
 

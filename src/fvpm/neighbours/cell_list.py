@@ -188,9 +188,9 @@ def _csr(centres, radii, origin, edges, dims, box, cell_start, cell_members):
 
     Each ball's candidates are tested once: its neighbours go to scratch slots sized by
     :func:`_bound`, for chunks of balls whose bounds add up to at most _CHUNK_ENTRIES (the
-    scratch stays small at any N), and are then packed into the index. (A count pass and a
-    fill pass took 1.3–1.45 times as long: 5.35 against 3.7 µs per ball at r/Δx = 1.0, 11.3
-    against 8.6 at 1.2, on a jittered 30³ lattice, one thread.)
+    scratch stays small at any N), are sorted there and then packed into the index. (A count
+    pass and a fill pass took 1.3–1.45 times as long: 5.35 against 3.7 µs per ball at
+    r/Δx = 1.0, 11.3 against 8.6 at 1.2, on a jittered 30³ lattice, one thread.)
     """
     n = centres.shape[0]
     bound = np.empty(n, dtype=np.int64)
@@ -212,8 +212,10 @@ def _csr(centres, radii, origin, edges, dims, box, cell_start, cell_members):
         scratch = np.empty(size, dtype=np.int64)
         for i in prange(lo, hi):
             seg = scratch[offset[i - lo]:offset[i - lo + 1]]
-            counts[i] = _visit(i, centres, radii, origin, edges, dims, box, cell_start,
-                               cell_members, seg)
+            c = _visit(i, centres, radii, origin, edges, dims, box, cell_start, cell_members,
+                       seg)
+            seg[:c].sort()  # deterministic order, independent of the cells
+            counts[i] = c
         found = 0
         for i in range(lo, hi):
             found += counts[i]
@@ -234,8 +236,6 @@ def _csr(centres, radii, origin, edges, dims, box, cell_start, cell_members):
         for s in range(packed.shape[0]):
             index[k] = packed[s]
             k += 1
-    for i in prange(n):
-        index[start[i]:start[i + 1]].sort()  # deterministic order, independent of the cells
     reverse = np.empty(start[n], dtype=np.int64)
     for i in prange(n):
         for s in range(start[i], start[i + 1]):
