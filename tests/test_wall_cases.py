@@ -4,8 +4,10 @@ The physical targets (hydrostatic pressure, contact angles, surge front) need fu
 they are in tests/test_validation_slow.py (`python -m pytest -m slow`).
 """
 
+import importlib.util
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,9 +15,11 @@ import pytest
 from fvpm.cases import load_case_config, run_case
 from fvpm.cases.sessile_drop import floor, initial_drop
 from fvpm.cases.wall_analysis import spherical_cap, volume_matched_cap
-from fvpm.cases.wall_drops import cap_angle_from_volume, tension_factor, young_angle
+from fvpm.cases.wall_drops import FLOOR, cap_angle_from_volume, tension_factor, young_angle
 from fvpm.geometry import compute_geometry
+from fvpm.output.checkpoint import latest_checkpoint, read_checkpoint
 from fvpm.particles import Ball, fill_lattice
+from fvpm.surface_tension import balance_angle, wall_mode_rates
 
 MASS_DRIFT_MAX = 1e-12       # measured ≤ 3e-13 (drop impact, 4700 steps)
 MOMENTUM_DRIFT_MAX = 1e-10   # measured ≤ 3e-13 (normalised by the impulses)
@@ -47,7 +51,7 @@ def test_sessile_drop_short(tmp_path):
     for r in runs:
         _conserves(r)
         for key in ("measured_contact_angle_deg", "height_m", "base_radius_m",
-                    "height_reference_m", "base_radius_reference_m"):
+                    "height_reference_m", "base_radius_reference_m", "balance_angle_deg"):
             assert np.isfinite(r[key])
         # the union of balls has more area than its smooth cap (measured k = 1.103, 1.105 here)
         assert 1.0 < r["area_excess"] < 1.4
@@ -151,6 +155,10 @@ def test_drop_impact_short(tmp_path):
     assert (tmp_path / "impact_final.png").exists()
     # the lattice ball just after impact: measured k = 1.18, θ_Y = 38.3°
     assert 1.0 < res["final_area_excess"] < 1.4 and np.isfinite(res["final_young_angle_deg"])
+    # the rows before the impact have no wetted area, hence no balance angle (NaN); the last
+    # ones, after it, have one
+    rows = np.genfromtxt(tmp_path / "drop_shape.csv", delimiter=",", names=True)
+    assert np.isnan(rows["balance_angle_deg"][0]) and np.isfinite(res["final_balance_angle_deg"])
 
 
 def test_dam_break_short(tmp_path):
@@ -173,3 +181,23 @@ def test_cap_angle_from_volume_inverts_the_cap(deg):
     volume = math.pi * a ** 3 * (2 - 3 * c + c ** 3) / (3 * s ** 3)
     # bisection to the last bit of the bracket: measured 2e-16 rad
     assert cap_angle_from_volume(volume, a) == pytest.approx(th, abs=1e-12)
+
+
+def test_energy_screen_on_a_sessile_checkpoint(tmp_path):
+    """benchmarks/energy_screen.py's finite-difference rates give the exact balance: on a saved
+    sessile state its `A` column (rates of Σ A_i by central differences) equals the balance
+    angle from the exact rates with c = 1, and its `cA` column is that exact balance."""
+    run_case("sessile-drop", tmp_path, ["case.resolution=3", "case.contact_angles=[60]",
+                                        "run.t_end=2e-4"])
+    spec = importlib.util.spec_from_file_location(
+        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
+    screen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(screen)
+    cp = read_checkpoint(latest_checkpoint(tmp_path))
+    x, r = cp.arrays["positions"], cp.arrays["radii"]
+    macro, row = screen.wall_row(x, r, 1.0, 1e-6)
+    exact = math.degrees(balance_angle(wall_mode_rates(x, r, FLOOR), 1.0)[0])
+    assert row["cA"] == exact
+    # measured 1.7e-8 degrees apart (the central differences' round-off)
+    assert abs(row["A"] - exact) < 1e-6
+    assert 0.0 < macro < 180.0 and np.isfinite(row["P"])

@@ -14,8 +14,9 @@ the paper's (slice coloured by pressure, arrows of −γ∂A_LA/∂x and of the 
 drop_shape.csv (every step: volume, wetted area, base radius, height, contact
 angles; :mod:`fvpm.cases.wall_drops`) and, in summary.json, the final contact angle, spread
 (base) radius and height against the spherical cap of the drop's volume, averaged over the
-last `average_window` of the run, with the area excess and Young's angle of the discrete
-energy (as in `sessile-drop`). At 100 ms the drop need not have come to rest (the
+last `average_window` of the run, with the area excess, Young's angle of the discrete
+energy and the balance angle (as in `sessile-drop`, with the hydrostatic pressure: ρ g H is
+10–25 Pa against 2γ/R ≈ 120 Pa). At 100 ms the drop need not have come to rest (the
 viscous time R²/ν is 1.4 s): the mean speed is reported with it.
 """
 
@@ -27,8 +28,8 @@ import numpy as np
 
 from fvpm.cases.common import StepRecorder, conservation_results, run_with_output
 from fvpm.cases.wall_analysis import spherical_cap
-from fvpm.cases.wall_drops import (CAP_METHOD, drop_on_wall, slice_picture, tension_factor,
-                                   young_angle)
+from fvpm.cases.wall_drops import (CAP_METHOD, FLOOR, drop_on_wall, liquid_air_factor,
+                                   slice_picture, tension_factor, young_angle)
 from fvpm.domain import Domain
 from fvpm.particles import lattice_ball
 from fvpm.solver import fluid_state
@@ -68,9 +69,10 @@ def initial_state(config, domain):
 def run(config, out_dir: Path) -> dict:
     out_dir = Path(out_dir)
     angle = config.param("contact_angle")
-    domain = Domain.open().with_walls([[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]],
-                                      contact_angles=[math.radians(angle)])
+    domain = Domain.open().with_walls(*FLOOR, contact_angles=[math.radians(angle)])
     state, dx = initial_state(config, domain)
+    c = liquid_air_factor(config.numerics.surface_tension_correction, float(state.radii[0]),
+                          dx)
     t_avg = config.run.t_end - config.param("average_window")
     gamma = config.fluid.surface_tension
     t_pic = config.param("picture_time")
@@ -80,7 +82,7 @@ def run(config, out_dir: Path) -> dict:
         return next((m["t"] for m in recorder.rows if m["wetted_area"] > 0.0), None)
 
     def measure(s, ev, step):
-        m = drop_on_wall(s, ev)
+        m = drop_on_wall(s, ev, c, config.fluid)
         impact = impact_time() if m["wetted_area"] > 0.0 else None
         if impact is not None and s.t >= impact + t_pic and not any(
                 r["t"] >= impact + t_pic for r in recorder.rows):
@@ -92,7 +94,8 @@ def run(config, out_dir: Path) -> dict:
     recorder = StepRecorder(measure, csv=out_dir / "drop_shape.csv")
 
     def analyse(final, ev, rows, model):
-        late = [m for m in recorder.rows if m["t"] >= t_avg] or [drop_on_wall(final, ev)]
+        late = ([m for m in recorder.rows if m["t"] >= t_avg]
+                or [drop_on_wall(final, ev, c, config.fluid)])
         mean = {k: float(np.mean([x[k] for x in late])) for k in late[0]}
         _, h_ref, a_ref = spherical_cap(mean["volume"], math.radians(angle))
         ck = tension_factor(config.numerics.surface_tension_correction,
@@ -108,6 +111,7 @@ def run(config, out_dir: Path) -> dict:
                "final_contact_angle_from_height_deg": mean["angle_height_deg"],
                "final_area_excess": mean["area_excess"],
                "final_young_angle_deg": math.degrees(young_angle(math.radians(angle), ck)),
+               "final_balance_angle_deg": mean["balance_angle_deg"],
                "spread_radius_m": mean["base_radius"], "spread_radius_reference_m": a_ref,
                "height_m": mean["height"], "height_reference_m": h_ref,
                "mean_speed_m_s": mean["mean_speed"]}

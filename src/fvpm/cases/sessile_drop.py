@@ -18,7 +18,10 @@ the drop's volume), against the spherical cap of the drop's own volume at θ (su
 height and the wetted radius, which carry the contact-line zone with them; and the area excess
 k of the union over the cap, with the angle θ_Y = arccos(cos θ/(c k)) of Young's balance of
 the discrete energy (c: eq 29's factor; :func:`fvpm.cases.wall_drops.young_angle`; null in
-summary.json where |cos θ| > c k: no angle balances, the drop would spread or dewet).
+summary.json where |cos θ| > c k: no angle balances, the drop would spread or dewet), and the
+balance angle θ_b at which the drop's arrangement is in balance with its discrete energy
+(:func:`fvpm.surface_tension.balance_angle`: a macroscopic angle off θ with θ_b = θ is a bias
+of the energy, with θ_b ≠ θ a drop held off its balance).
 Targets: angle within 2° of the input, height and base radius within 2 %.
 """
 
@@ -29,8 +32,8 @@ import numpy as np
 
 from fvpm.cases.common import StepRecorder, conservation_results, rewrite_summary, run_with_output
 from fvpm.cases.wall_analysis import spherical_cap
-from fvpm.cases.wall_drops import (CAP_METHOD, drop_on_wall, slice_picture, tension_factor,
-                                   young_angle)
+from fvpm.cases.wall_drops import (CAP_METHOD, FLOOR, drop_on_wall, liquid_air_factor,
+                                   slice_picture, tension_factor, young_angle)
 from fvpm.domain import Domain
 from fvpm.particles import Ball, fill_lattice, lattice_ball
 from fvpm.solver import fluid_state
@@ -87,8 +90,7 @@ def initial_drop(config, angle_deg: float):
 
 def floor(angle_deg: float) -> Domain:
     """The floor z = 0 with contact angle θ (free slip)."""
-    return Domain.open().with_walls([[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]],
-                                    contact_angles=[math.radians(angle_deg)])
+    return Domain.open().with_walls(*FLOOR, contact_angles=[math.radians(angle_deg)])
 
 
 def _one(config, out_dir, angle, name):
@@ -96,11 +98,13 @@ def _one(config, out_dir, angle, name):
     domain = floor(angle)
     state = fluid_state(pos, radii, config.fluid.density, np.zeros_like(pos), domain)
     t_avg = config.param("average_from") * config.run.t_end
-    recorder = StepRecorder(lambda s, ev, step: drop_on_wall(s, ev),
+    c = liquid_air_factor(config.numerics.surface_tension_correction, float(radii[0]), dx)
+    recorder = StepRecorder(lambda s, ev, step: drop_on_wall(s, ev, c, config.fluid),
                             csv=Path(out_dir) / "drop_shape.csv")
 
     def analyse(final, ev, rows, model):
-        late = [m for m in recorder.rows if m["t"] >= t_avg] or [drop_on_wall(final, ev)]
+        late = ([m for m in recorder.rows if m["t"] >= t_avg]
+                or [drop_on_wall(final, ev, c, config.fluid)])
         mean = {k: float(np.mean([x[k] for x in late])) for k in late[0]}
         _, h_ref, a_ref = spherical_cap(mean["volume"], math.radians(angle))
         ck = tension_factor(config.numerics.surface_tension_correction, float(radii[0]), dx,
@@ -118,6 +122,7 @@ def _one(config, out_dir, angle, name):
                "base_radius_error": mean["cap_base_radius"] / a_ref - 1.0,
                "area_excess": mean["area_excess"], "liquid_air_tension_factor": ck,
                "young_angle_deg": math.degrees(young_angle(math.radians(angle), ck)),
+               "balance_angle_deg": mean["balance_angle_deg"],
                "union_top_height_m": mean["height"], "wetted_radius_m": mean["base_radius"],
                "volume_m3": mean["volume"], "mean_speed_m_s": mean["mean_speed"]}
         res.update(conservation_results(rows))

@@ -19,7 +19,13 @@ the exact geometry, not on particle centres:
 * area excess k = A_LA/(2π R_s H): the union's liquid–air area over the smooth cap's. The
   energy γ c A_LA then carries γ c k per unit area of the smooth surface, while the wetted
   discs are flat (their energy per unit base area is exactly γ cos θ), so Young's balance of
-  the discrete energy gives cos θ_Y = cos θ / (c k) (:func:`young_angle`).
+  the discrete energy gives cos θ_Y = cos θ / (c k) (:func:`young_angle`);
+* balance angle θ_b: the contact angle at which the arrangement is in balance with its
+  discrete energy γ(c A_LA − cos θ A_LS) under a uniform (or, with gravity, hydrostatic)
+  pressure, for the spreading and the stretching of the drop
+  (:func:`fvpm.surface_tension.balance_angle`). Where θ_b = θ the drop has reached that
+  balance, and its macroscopic angle differs from θ because the discrete energy's rates
+  differ from the smooth cap's; where θ_b ≠ θ the drop is held off it (moving, or pinned).
 """
 
 import math
@@ -29,10 +35,13 @@ import numpy as np
 from fvpm.cases.wall_analysis import cap_surface_area, volume_matched_cap
 from fvpm.constants import PLOT_UNIFORM_PRESSURE_SPAN
 from fvpm.options import PAPER
-from fvpm.surface_tension import correction_factor
+from fvpm.surface_tension import balance_angle, correction_factor, wall_mode_rates
 
-__all__ = ["drop_on_wall", "cap_angle_from_volume", "young_angle", "tension_factor",
-           "slice_picture", "CAP_METHOD"]
+__all__ = ["drop_on_wall", "cap_angle_from_volume", "young_angle", "liquid_air_factor",
+           "tension_factor", "slice_picture", "CAP_METHOD"]
+
+#: the floor z = 0 that the drops rest on (wall 0 of their domains), as (points, normals)
+FLOOR = (np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))
 
 #: how the cases' contact angle, height and base radius are measured (summary.json)
 CAP_METHOD = ("macroscopic spherical cap: sphere fitted to the centres of the free-surface "
@@ -67,24 +76,31 @@ def young_angle(angle: float, factor: float) -> float:
     return math.acos(cos_y) if -1.0 <= cos_y <= 1.0 else math.nan
 
 
+def liquid_air_factor(energy: str, radius: float, reference_spacing: float) -> float:
+    """c [-] of the liquid–air energy γ c A_LA for the surface energy ``energy``
+    (numerics.surface_tension_correction): eq 29's factor for balls of radius r [m] at the
+    spacing d_ref [m], or 1 for "none"."""
+    if energy != PAPER:
+        return 1.0
+    one = np.zeros(1, dtype=np.int64)
+    return float(correction_factor(one, one, np.array([radius]), reference_spacing)[0])
+
+
 def tension_factor(energy: str, radius: float, reference_spacing: float,
                    area_excess: float) -> float:
     """c k [-]: the liquid–air energy per unit smooth area over γ, for the surface energy
-    ``energy`` (numerics.surface_tension_correction; c = eq 29's factor for balls of radius r
-    [m] at the spacing d_ref [m], or 1 for "none") and the area excess k."""
-    if energy != PAPER:
-        return area_excess
-    one = np.zeros(1, dtype=np.int64)
-    c = float(correction_factor(one, one, np.array([radius]), reference_spacing)[0])
-    return c * area_excess
+    ``energy`` (c of :func:`liquid_air_factor`) and the area excess k."""
+    return liquid_air_factor(energy, radius, reference_spacing) * area_excess
 
 
-def drop_on_wall(state, ev) -> dict:
+def drop_on_wall(state, ev, factor: float, fluid) -> dict:
     """Shape of a drop on wall 0 (module docstring): t, volume, wetted area, the macroscopic
     cap's angle [deg], height and base radius (NaN where its fit is undetermined: fewer than
     four free-surface balls clear of the wall), the area excess k = A_LA / (2π R_s H) of the
     union's liquid–air area over that cap's, wetted radius √(A_LS/π), top of the union,
-    the angles θ_Va and θ_Ha [deg], mean and largest speed."""
+    the angles θ_Va and θ_Ha [deg], the balance angle θ_b [deg] of the energy with the
+    liquid–air factor c = ``factor`` under the hydrostatic pressure of ``fluid``'s density
+    and gravity (config.fluid; NaN before the drop wets the wall), mean and largest speed."""
     g = ev.geometry
     volume = float(g.volume.sum())
     wetted = float(g.wall_area[:, 0].sum())
@@ -99,12 +115,19 @@ def drop_on_wall(state, ev) -> dict:
     except ValueError:
         cap = {"angle": math.nan, "height": math.nan, "base_radius": math.nan}
         excess = math.nan
+    try:
+        rates = wall_mode_rates(state.positions, state.radii, FLOOR, g, fluid.gravity)
+        balance = math.degrees(balance_angle(rates, factor,
+                                             fluid.density / fluid.surface_tension)[0])
+    except ValueError:
+        balance = math.nan
     return {"t": state.t, "volume": volume, "wetted_area": wetted,
             "angle_cap_deg": math.degrees(cap["angle"]), "cap_height": cap["height"],
             "cap_base_radius": cap["base_radius"], "area_excess": excess, "base_radius": a,
             "height": height,
             "angle_volume_deg": math.degrees(cap_angle_from_volume(volume, a)) if a > 0 else 180.0,
             "angle_height_deg": math.degrees(2.0 * math.atan2(height, a)),
+            "balance_angle_deg": balance,
             "mean_speed": float(speed.mean()), "max_speed": float(speed.max())}
 
 

@@ -1,0 +1,152 @@
+"""Static screen of liquid–air surface energies on relaxed drops (issues 9 and 10).
+
+A surface energy F stands for the smooth surface the particles represent if, on every
+arrangement, (a) its value per unit smooth area and (b) its response to the shape changes
+that set a drop's pressure and angle are the smooth surface's. This script measures both on
+saved states, for several candidate functionals F of the exact geometry, without their
+gradients (central differences over the geometry):
+
+* a free drop (no wall: `static-drop`, `oscillating-drop`, `cube-drop`): the energy per
+  area k = F/(4π R²) and the dilation stiffness S = (R/2)(dF/dλ)/(dV/dλ) under the dilation
+  x → λx of the centres, R the radius of the sphere of the union volume V
+  (:func:`fvpm.surface_tension.dilation_stiffness` for the union's area). Δp/(2γ/R) = S at
+  rest, so a model of the smooth surface has k = S = 1;
+* a drop on the floor z = 0 (`sessile-drop`, the drop impacts): the angle of the
+  arrangement's macroscopic cap (:func:`fvpm.cases.wall_analysis.volume_matched_cap`) and
+  the balance angle θ_b at which the arrangement would be at rest under a uniform pressure
+  with the energy γ(F − cos θ A_LS) (docs/method.md §7; :func:`fvpm.surface_tension.
+  balance_angle`, with the exact rates of the volume and the wetted area, and the
+  hydrostatic pressure where the run has gravity). A model of the
+  smooth surface has θ_b equal to the macroscopic angle; the run's own energy has θ_b = θ of
+  the run where the drop is at rest.
+
+Both are necessary tests, not runs: a model that passes them still has to be run, since the
+arrangement it relaxes to is its own.
+
+Candidates (columns):
+
+* `cA`: eq 29's factor c times the union's liquid–air area A_LA = Σ A_i (the default energy);
+* `A`: A_LA alone (numerics.surface_tension_correction = "none");
+* `P`: the projected area Σ_i |E_i| of the exposed vectors (exact on a flat face whatever
+  the arrangement; rejected as an energy because it gives the surface layer no cohesion,
+  README, surface-tension section).
+
+Run:  python benchmarks/energy_screen.py RUN/checkpoints/checkpoint_*.h5 ... [--step 1e-6]
+
+A checkpoint of `sessile-drop` or a drop impact is screened as a drop on the floor, any
+other as a free drop. c is eq 29's factor for the checkpoint's radius with d_ref the initial
+spacing r/kernel_ratio (the case's `kernel_ratio`; NaN for a case without one), or 1 for
+"none". About a second per 1000 particles.
+"""
+
+import argparse
+import math
+import tomllib
+
+import numpy as np
+
+from fvpm.cases.wall_analysis import volume_matched_cap
+from fvpm.cases.wall_drops import FLOOR, liquid_air_factor
+from fvpm.geometry import compute_geometry
+from fvpm.output.checkpoint import read_checkpoint
+from fvpm.surface_tension import balance_angle, wall_mode_rates
+
+WALL_CASES = ("sessile-drop", "drop-impact-hydrophobic", "drop-impact-hydrophilic")
+CANDIDATES = {
+    "A": lambda g: g.exposed_area.sum(),
+    "P": lambda g: np.linalg.norm(g.exposed_vector, axis=1).sum(),
+}
+NAMES = ("cA", *CANDIDATES)
+
+
+def _rates_fd(x, r, modes, step, walls):
+    """{name: [dF/ds for each mode]} of the CANDIDATES and of the volume 'V' by central
+    differences of x + s·mode."""
+    out = {name: [] for name in (*CANDIDATES, "V")}
+    for mode in modes:
+        values = []
+        for s in (step, -step):
+            g = compute_geometry(x + s * mode, r, walls=walls)
+            values.append({"V": g.volume.sum(),
+                           **{name: f(g) for name, f in CANDIDATES.items()}})
+        for name in out:
+            out[name].append((values[0][name] - values[1][name]) / (2.0 * step))
+    return out
+
+
+def wall_row(x, r, c, step, gravity=None, density_over_tension=0.0):
+    """Macroscopic cap angle and θ_b of each candidate [deg] of a drop on the floor, with the
+    hydrostatic pressure of gravity (3,) [m/s²] and ρ/γ [s²/m³] if given."""
+    g = compute_geometry(x, r, walls=FLOOR)
+    cap = volume_matched_cap(x, r, g.exposed_area, g.volume.sum(), 0.0)
+    exact = wall_mode_rates(x, r, FLOOR, geometry=g, gravity=gravity)
+    h = x[:, 2:3] * FLOOR[1]
+    fd = _rates_fd(x, r, (x - FLOOR[0] - h, h), step, FLOOR)
+    row = {"cA": balance_angle(exact, c, density_over_tension)[0]}
+    for name in CANDIDATES:
+        rates = [exact[0], fd[name], exact[2], exact[3]]
+        row[name] = balance_angle(rates, 1.0, density_over_tension)[0]
+    return math.degrees(cap["angle"]), {k: math.degrees(v) for k, v in row.items()}
+
+
+def free_row(x, r, c, step):
+    """{name: (k, S)} of each candidate for a free drop."""
+    x = x - x.mean(axis=0)
+    g = compute_geometry(x, r)
+    radius = (3.0 * g.volume.sum() / (4.0 * math.pi)) ** (1.0 / 3.0)
+    fd = _rates_fd(x, r, (x,), step, None)
+    sphere = 4.0 * math.pi * radius ** 2
+    row = {name: (f(g) / sphere, 0.5 * radius * fd[name][0] / fd["V"][0])
+           for name, f in CANDIDATES.items()}
+    row["cA"] = (c * row["A"][0], c * row["A"][1])
+    return row
+
+
+def _factor(config, radius):
+    """c of the run's energy: eq 29's factor with d_ref the initial spacing r/kernel_ratio
+    (NaN for a case without a kernel ratio), or 1 for "none"."""
+    ratio = config["case"].get("kernel_ratio")
+    if not ratio:
+        return math.nan
+    return liquid_air_factor(config["numerics"]["surface_tension_correction"], radius,
+                             radius / ratio)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("checkpoints", nargs="+", help="checkpoint files of relaxed drops")
+    p.add_argument("--step", type=float, default=1e-6,
+                   help="step of the central differences, relative to the scaling (default "
+                        "1e-6)")
+    args = p.parse_args(argv)
+    wall, free = [], []
+    for path in args.checkpoints:
+        cp = read_checkpoint(path)
+        x, r = cp.arrays["positions"], cp.arrays["radii"]
+        config = tomllib.loads(cp.config_toml)
+        c = _factor(config, float(r[0]))
+        head = (str(path)[-56:], len(r), cp.t * 1e3, c)
+        if config["case"]["name"] in WALL_CASES:
+            fluid = config["fluid"]
+            wall.append((head, wall_row(x, r, c, args.step, fluid["gravity"],
+                                        fluid["density"] / fluid["surface_tension"])))
+        else:
+            free.append((head, free_row(x, r, c, args.step)))
+    cols = f"{'checkpoint':56s} {'N':>5s} {'t [ms]':>7s} {'c':>6s}"
+    if free:
+        print("free drops: energy per area k and dilation stiffness S (smooth surface: 1, 1)")
+        print(cols + "".join(f" {n + ' k':>7s} {n + ' S':>7s}" for n in NAMES))
+        for (name, n, t, c), row in free:
+            print(f"{name:56s} {n:5d} {t:7.2f} {c:6.4f}"
+                  + "".join(f" {row[k][0]:7.4f} {row[k][1]:7.4f}" for k in NAMES))
+    if wall:
+        print("drops on the floor: balance angle θ_b [deg] of each energy against the "
+              "macroscopic angle")
+        print(cols + f" {'macro':>7s}" + "".join(f" {n:>7s}" for n in NAMES))
+        for (name, n, t, c), (macro, row) in wall:
+            print(f"{name:56s} {n:5d} {t:7.2f} {c:6.4f} {macro:7.2f}"
+                  + "".join(f" {row[k]:7.2f}" for k in NAMES))
+
+
+if __name__ == "__main__":
+    main()
