@@ -35,18 +35,22 @@ class NeighbourList:
     start:   (N+1,) int64, the neighbours of i are index[start[i]:start[i+1]], sorted.
     index:   (M,) int64, neighbour indices (M = 2P entries, both directions).
     reverse: (M,) int64, reverse[s] is the entry of the opposite direction of entry s.
-    pairs:   (P, 2) int64, all unordered overlapping pairs, i < j, lexicographic order.
     """
 
     start: np.ndarray
     index: np.ndarray
     reverse: np.ndarray
-    pairs: np.ndarray
 
     @property
     def counts(self) -> np.ndarray:
         """(N,) int64: number of neighbours of each ball."""
         return np.diff(self.start)
+
+    @property
+    def pairs(self) -> np.ndarray:
+        """(P, 2) int64: all unordered overlapping pairs, i < j, in lexicographic order. Built
+        on demand: the geometry reads the rows, not this list."""
+        return _pairs_from_csr(self.start, self.index)
 
 
 def _grid(centres: np.ndarray, radii: np.ndarray, box: np.ndarray):
@@ -284,7 +288,7 @@ def find_neighbours(centres: np.ndarray, radii: np.ndarray, domain: Domain | Non
     box = Domain.open().periods if domain is None else domain.periods
     if n == 0:
         empty = np.empty(0, dtype=np.int64)
-        return NeighbourList(np.zeros(1, np.int64), empty, empty, np.empty((0, 2), np.int64))
+        return NeighbourList(np.zeros(1, np.int64), empty, empty)
     origin, edges, dims = _grid(centres, radii, box)
     ids = _cell_ids(centres, origin, edges, dims, box)
     members = np.argsort(ids, kind="stable").astype(np.int64)
@@ -293,4 +297,4 @@ def find_neighbours(centres: np.ndarray, radii: np.ndarray, domain: Domain | Non
     np.add.at(cell_start, ids + 1, 1)
     cell_start = np.cumsum(cell_start)
     start, index, reverse = _csr(centres, radii, origin, edges, dims, box, cell_start, members)
-    return NeighbourList(start, index, reverse, _pairs_from_csr(start, index))
+    return NeighbourList(start, index, reverse)
