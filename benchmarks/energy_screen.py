@@ -14,11 +14,11 @@ gradients (central differences over the geometry):
 * a drop on the floor z = 0 (`sessile-drop`, the drop impacts): the angle of the
   arrangement's macroscopic cap (:func:`fvpm.cases.wall_analysis.volume_matched_cap`) and
   the balance angle θ_b at which the arrangement would be at rest under a uniform pressure
-  with the energy γ(F − cos θ A_LS) (docs/method.md §7; :func:`fvpm.surface_tension.
-  balance_angle`, with the exact rates of the volume and the wetted area, and the
-  hydrostatic pressure where the run has gravity). A model of the
-  smooth surface has θ_b equal to the macroscopic angle; the run's own energy has θ_b = θ of
-  the run where the drop is at rest.
+  with the energy γ(F − cos θ A_LS) (docs/method.md §7;
+  :func:`fvpm.surface_tension.balance_angle`, with the exact rates of the volume and the
+  wetted area, and the hydrostatic pressure where the run has gravity). A model of the smooth
+  surface has θ_b equal to the macroscopic angle; the run's own energy has θ_b = θ of the run
+  where the drop has reached its balance.
 
 Both are necessary tests, not runs: a model that passes them still has to be run, since the
 arrangement it relaxes to is its own.

@@ -217,9 +217,9 @@ def test_sessile_contact_angles_ordered_and_near(sessile_runs):
             # (README, walls section): measured 150.33° against θ_Y = 150.44° (c k = 0.881)
             assert abs(r["measured_contact_angle_deg"] - r["young_angle_deg"]) < 1.0
         # the drops are in balance with their discrete energy (the virial of the spreading and
-        # stretching modes, fvpm.surface_tension.balance_angle): measured θ_b = 39.60°,
-        # 89.85° and 141.87° (the 140° drop still moving, mean speed 3.8 mm/s), so their
-        # angles are off because the energy is biased, not because they are held off it
+        # stretching modes, fvpm.surface_tension.balance_angle): measured θ_b = 39.60° and
+        # 89.85°, so the 40° angle is off because the energy is biased, not because the drop
+        # is held off its balance; 141.87° at 140°, that drop still moving (3.8 mm/s)
         tol = 3.0 if r["contact_angle_deg"] == 140 else 1.0
         assert abs(r["balance_angle_deg"] - r["contact_angle_deg"]) < tol
 

@@ -29,7 +29,7 @@ def hemisphere(radius=1.0, dx=0.25, ratio=1.2, jitter=0.02, seed=5):
     n = int(radius / dx) + 1
     g = (np.arange(-n, n + 1) + 0.5) * dx
     x = np.stack(np.meshgrid(g, g, g[g > 0.0], indexing="ij"), axis=-1).reshape(-1, 3)
-    x = x[np.linalg.norm(x - [0.0, 0.0, 0.0], axis=1) <= radius]
+    x = x[np.linalg.norm(x, axis=1) <= radius]
     x = x + np.random.default_rng(seed).uniform(-jitter, jitter, x.shape)
     return np.ascontiguousarray(x), np.full(len(x), ratio * dx)
 
