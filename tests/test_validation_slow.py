@@ -224,6 +224,19 @@ def test_sessile_contact_angles_ordered_and_near(sessile_runs):
         assert abs(r["balance_angle_deg"] - r["contact_angle_deg"]) < tol
 
 
+def test_sessile_40_degrees_with_the_ale_shift_meets_the_targets(tmp_path):
+    """With the ALE shift (numerics.ale = 0.1, not the case's default) the 40° drop from the
+    hemisphere does not keep its rough, metastable arrangement and meets the issue's targets
+    at R/Δx = 6: measured 41.09° (height +1.9 %, base radius −1.1 %, k = 1.022 against 1.056
+    without the shift), in balance with its energy (θ_b = 39.96°). README, walls section."""
+    r = run_case("sessile-drop", tmp_path, ["case.contact_angles=[40]",
+                                            "numerics.ale=0.1"])["results"]["runs"][0]
+    assert abs(r["contact_angle_error_deg"]) < 2.0
+    assert abs(r["height_error"]) < 0.02 and abs(r["base_radius_error"]) < 0.02
+    assert abs(r["balance_angle_deg"] - 40.0) < 1.0
+    assert r["mass_drift_relative"] < 1e-12 and r["momentum_drift_normalised"] < 1e-10
+
+
 def test_dam_break_front(tmp_path):
     # measured 2.6 % (272 particles)
     res = run_case("dam-break", tmp_path)["results"]
