@@ -34,6 +34,7 @@ __all__ = [
     "LINE_PARALLEL_TOL",
     "CONSISTENCY_TOL",
     "CONSISTENCY_MAX_ITER",
+    "BALANCE_DET_TOL",
 ]
 
 #: Two cap circles on one sphere whose planes agree to this (angle between axes and offset of
@@ -197,3 +198,11 @@ CONSISTENCY_TOL = 1e-10
 
 #: … and give up (RuntimeError) after this many iterations (about 2 n for n layers).
 CONSISTENCY_MAX_ITER = 2000
+
+#: The balance angle of a drop on a wall (fvpm.surface_tension.balance_angle) is undetermined
+#: where the determinant of its two mode equations is below this times the sum of the
+#: magnitudes of its two products: the two equations are then parallel to round-off (no
+#: wetted area, or nothing spreading, e.g. one ball). On drops the ratio is of order 1: it is
+#: 1 on the hemisphere of tests/test_wetting_balance.py, whose two products have one sign
+#: (stretching a drop shrinks its wetted area).
+BALANCE_DET_TOL = 1e-12

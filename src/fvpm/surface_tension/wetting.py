@@ -40,6 +40,7 @@ import math
 
 import numpy as np
 
+from fvpm.constants import BALANCE_DET_TOL
 from fvpm.geometry import compute_geometry
 from fvpm.geometry.walls import wetted_area_gradient as _wetted_area_gradient
 
@@ -99,7 +100,7 @@ def balance_angle(rates, factor: float = 1.0,
     g_l, g_m = rates[3] if len(rates) > 3 else (0.0, 0.0)
     det = v_m * s_l - s_m * v_l
     scale = abs(v_m * s_l) + abs(s_m * v_l)
-    if not (math.isfinite(det) and abs(det) > 1e-12 * scale):
+    if not (math.isfinite(det) and abs(det) > BALANCE_DET_TOL * scale):
         raise ValueError(f"rates: the spreading and stretching modes do not determine the "
                          f"balance (determinant {det:.3g}; is any of the drop wetted?)")
     f_l = factor * a_l - density_over_tension * g_l
