@@ -29,7 +29,12 @@ Candidates (columns):
 * `A`: A_LA alone (numerics.surface_tension_correction = "none");
 * `P`: the projected area Σ_i |E_i| of the exposed vectors (exact on a flat face whatever
   the arrangement; rejected as an energy because it gives the surface layer no cohesion,
-  README, surface-tension section).
+  README, surface-tension section);
+* `A/k`: A_LA over the area excess k_flat of the flat (100) face of the simple cubic lattice
+  of the checkpoint's r/Δx (:func:`flat_face_excess`, from the exact geometry of a periodic
+  slab): the constant factor that gives the union's *energy* per smooth area, where eq 29's
+  factor comes close to its *stiffness* (k_flat = 1.066 and c = 0.826 at r/Δx = 1.2; the
+  relaxed drops have k ≈ 1.07 and S ≈ 1.19). No constant factor can give both while S ≠ k.
 
 Run:  python benchmarks/energy_screen.py RUN/checkpoints/checkpoint_*.h5 ... [--step 1e-6]
 
@@ -56,7 +61,20 @@ CANDIDATES = {
     "A": lambda g: g.exposed_area.sum(),
     "P": lambda g: np.linalg.norm(g.exposed_vector, axis=1).sum(),
 }
-NAMES = ("cA", *CANDIDATES)
+NAMES = ("cA", *CANDIDATES, "A/k")
+
+
+def flat_face_excess(ratio: float) -> float:
+    """k_flat [-]: the exposed area of a top-layer ball of a flat (100) face of the simple
+    cubic lattice, radius r = ratio·Δx, over the Δx² of face it covers (a slab of 8 × 8 × 6
+    balls, periodic along the face, by the exact geometry; one top-layer ball's value, since
+    all are equal)."""
+    n = max(8, math.ceil(4.0 * ratio) + 1)     # a period of at least 4 r
+    grid = np.arange(n, dtype=np.float64)
+    x, y, z = np.meshgrid(grid, grid, np.arange(6, dtype=np.float64), indexing="ij")
+    centres = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    g = compute_geometry(centres, np.full(len(centres), float(ratio)), box=(n, n, 0.0))
+    return float(g.exposed_area[np.argmax(centres[:, 2])])
 
 
 def _rates_fd(x, r, modes, step, walls):
@@ -74,23 +92,25 @@ def _rates_fd(x, r, modes, step, walls):
     return out
 
 
-def wall_row(x, r, c, step, gravity=None, density_over_tension=0.0):
+def wall_row(x, r, c, step, gravity=None, density_over_tension=0.0, flat=math.nan):
     """Macroscopic cap angle and θ_b of each candidate [deg] of a drop on the floor, with the
-    hydrostatic pressure of gravity (3,) [m/s²] and ρ/γ [s²/m³] if given."""
+    hydrostatic pressure of gravity (3,) [m/s²] and ρ/γ [s²/m³] if given; c: the run's factor,
+    flat: k_flat of the A/k column."""
     g = compute_geometry(x, r, walls=FLOOR)
     cap = volume_matched_cap(x, r, g.exposed_area, g.volume.sum(), 0.0)
     exact = wall_mode_rates(x, r, FLOOR, geometry=g, gravity=gravity)
     h = x[:, 2:3] * FLOOR[1]
     fd = _rates_fd(x, r, (x - FLOOR[0] - h, h), step, FLOOR)
-    row = {"cA": balance_angle(exact, c, density_over_tension)[0]}
+    row = {"cA": balance_angle(exact, c, density_over_tension)[0],
+           "A/k": balance_angle(exact, 1.0 / flat, density_over_tension)[0]}
     for name in CANDIDATES:
         rates = [exact[0], fd[name], exact[2], exact[3]]
         row[name] = balance_angle(rates, 1.0, density_over_tension)[0]
     return math.degrees(cap["angle"]), {k: math.degrees(v) for k, v in row.items()}
 
 
-def free_row(x, r, c, step):
-    """{name: (k, S)} of each candidate for a free drop."""
+def free_row(x, r, c, step, flat=math.nan):
+    """{name: (k, S)} of each candidate for a free drop (c, flat as in :func:`wall_row`)."""
     x = x - x.mean(axis=0)
     g = compute_geometry(x, r)
     radius = (3.0 * g.volume.sum() / (4.0 * math.pi)) ** (1.0 / 3.0)
@@ -99,6 +119,7 @@ def free_row(x, r, c, step):
     row = {name: (f(g) / sphere, 0.5 * radius * fd[name][0] / fd["V"][0])
            for name, f in CANDIDATES.items()}
     row["cA"] = (c * row["A"][0], c * row["A"][1])
+    row["A/k"] = (row["A"][0] / flat, row["A"][1] / flat)
     return row
 
 
@@ -120,18 +141,23 @@ def main(argv=None):
                         "1e-6)")
     args = p.parse_args(argv)
     wall, free = [], []
+    flats = {}          # kernel ratio → k_flat
     for path in args.checkpoints:
         cp = read_checkpoint(path)
         x, r = cp.arrays["positions"], cp.arrays["radii"]
         config = tomllib.loads(cp.config_toml)
         c = _factor(config, float(r[0]))
+        ratio = config["case"].get("kernel_ratio")
+        if ratio not in flats:
+            flats[ratio] = flat_face_excess(ratio) if ratio else math.nan
         head = (str(path)[-56:], len(r), cp.t * 1e3, c)
         if config["case"]["name"] in WALL_CASES:
             fluid = config["fluid"]
             wall.append((head, wall_row(x, r, c, args.step, fluid["gravity"],
-                                        fluid["density"] / fluid["surface_tension"])))
+                                        fluid["density"] / fluid["surface_tension"],
+                                        flats[ratio])))
         else:
-            free.append((head, free_row(x, r, c, args.step)))
+            free.append((head, free_row(x, r, c, args.step, flats[ratio])))
     cols = f"{'checkpoint':56s} {'N':>5s} {'t [ms]':>7s} {'c':>6s}"
     if free:
         print("free drops: energy per area k and dilation stiffness S (smooth surface: 1, 1)")

@@ -201,3 +201,22 @@ def test_energy_screen_on_a_sessile_checkpoint(tmp_path):
     # measured 1.7e-8 degrees apart (the central differences' round-off)
     assert abs(row["A"] - exact) < 1e-6
     assert 0.0 < macro < 180.0 and np.isfinite(row["P"])
+
+
+def test_energy_screen_flat_face_excess_against_quadrature():
+    """k_flat of benchmarks/energy_screen.py against an independent integral: the top ball of
+    a flat (100) face of the simple cubic lattice (Δx = 1, a = ½) is exposed exactly over its
+    Voronoi column |x|, |y| < a (equal balls: the radical planes are the mid-planes), and for
+    r > √3 a that part of its sphere is the graph over the square, A = ∫∫ r/√(r² − ρ²) dA
+    = 2 r ∫_{−a}^{a} asin(a/√(r² − x²)) dx, a smooth integrand (Gauss–Legendre, 40 nodes)."""
+    spec = importlib.util.spec_from_file_location(
+        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
+    screen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(screen)
+    nodes, weights = np.polynomial.legendre.leggauss(40)
+    a = 0.5
+    for ratio in (0.9, 1.2, 1.5, 2.0):
+        x = a * nodes
+        reference = 2.0 * ratio * a * np.sum(weights * np.arcsin(a / np.sqrt(ratio ** 2 - x * x)))
+        # measured: 4.4e-16 to 3.8e-15 relative (round-off of the geometry and the sum)
+        assert abs(screen.flat_face_excess(ratio) / reference - 1.0) < 1e-13
