@@ -66,9 +66,9 @@ NAMES = ("cA", *CANDIDATES, "A/k")
 
 def flat_face_excess(ratio: float) -> float:
     """k_flat [-]: the exposed area of a top-layer ball of a flat (100) face of the simple
-    cubic lattice, radius r = ratio·Δx, over the Δx² of face it covers (a slab of 8 × 8 × 6
-    balls, periodic along the face, by the exact geometry; one top-layer ball's value, since
-    all are equal)."""
+    cubic lattice, radius r = ratio·Δx, over the Δx² of face it covers (a slab of n × n × 6
+    balls, periodic along the face with n ≥ 8 and a period of at least 4 r, by the exact
+    geometry; one top-layer ball's value, since all are equal)."""
     n = max(8, math.ceil(4.0 * ratio) + 1)     # a period of at least 4 r
     grid = np.arange(n, dtype=np.float64)
     x, y, z = np.meshgrid(grid, grid, np.arange(6, dtype=np.float64), indexing="ij")
