@@ -220,3 +220,41 @@ def test_energy_screen_flat_face_excess_against_quadrature():
         reference = 2.0 * ratio * a * np.sum(weights * np.arcsin(a / np.sqrt(ratio ** 2 - x * x)))
         # measured: 4.4e-16 to 3.8e-15 relative (round-off of the geometry and the sum)
         assert abs(screen.flat_face_excess(ratio) / reference - 1.0) < 1e-13
+
+
+def _contact_line_ring():
+    spec = importlib.util.spec_from_file_location(
+        "contact_line_ring", Path(__file__).parents[1] / "benchmarks" / "contact_line_ring.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_contact_line_ring_forces_on_one_ball():
+    """benchmarks/contact_line_ring.py's wall-normal forces against the closed forms of one
+    ball at height h above the floor: A_LA = 2πr(r + h), A_LS = π(r² − h²), so the liquid–air
+    force is −2πγ c r, all of it from the contact line (no neighbour), and the wetting force
+    γ cos θ ∂A_LS/∂z = −2πγ h cos θ."""
+    ring = _contact_line_ring()
+    r, h, gamma, c, angle = 1.2, 0.45, 0.072, 0.826, math.radians(40.0)
+    g = compute_geometry(np.array([[0.3, -0.2, h]]), np.array([r]), walls=ring.FLOOR)
+    liquid_air, contact_line, wetting = ring.ring_forces(g, np.array([True]), c, gamma, angle)
+    # measured: exact here (0 relative error at h = 0.45, 0.9 and 0.01 r); 1e-12 allows
+    # the round-off of the arc integrals
+    assert liquid_air == pytest.approx(-2.0 * math.pi * gamma * c * r, rel=1e-12)
+    assert contact_line == pytest.approx(liquid_air, rel=1e-12)
+    assert wetting == pytest.approx(-2.0 * math.pi * gamma * h * math.cos(angle), rel=1e-12)
+
+
+def test_contact_line_ring_mask():
+    """The ring is the wetted balls within one spacing of the largest distance of a wetted
+    centre from the wetted balls' axis: here the axis is x = y = 0 (a symmetric set), the
+    largest wetted distance 3.5, so the wetted balls at 3 and 3.5 are the ring and the dry
+    ball at 4 is not."""
+    ring = _contact_line_ring()
+    d = np.array([0.0, 1.0, 2.0, 3.0, 3.5, 4.0])
+    x = np.concatenate([np.column_stack([d, np.zeros(6), np.full(6, 0.5)]),
+                        np.column_stack([-d, np.zeros(6), np.full(6, 0.5)])])
+    wetted = np.tile([True, True, True, True, True, False], 2)
+    expected = np.tile([False, False, False, True, True, False], 2)
+    np.testing.assert_array_equal(ring.ring_mask(x, wetted, 1.0), expected)
