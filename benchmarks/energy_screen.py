@@ -37,6 +37,7 @@ Candidates (columns):
   relaxed drops have k ≈ 1.07 and S ≈ 1.19). No constant factor can give both while S ≠ k.
 
 Run:  python benchmarks/energy_screen.py RUN/checkpoints/checkpoint_*.h5 ... [--step 1e-6]
+      python benchmarks/energy_screen.py --faces 1.2     # k of inclined lattice faces
 
 A checkpoint of `sessile-drop` or a drop impact is screened as a drop on the floor, any
 other as a free drop. c is eq 29's factor for the checkpoint's radius with d_ref the initial
@@ -62,6 +63,10 @@ CANDIDATES = {
     "P": lambda g: np.linalg.norm(g.exposed_vector, axis=1).sum(),
 }
 NAMES = ("cA", *CANDIDATES, "A/k")
+#: (h, l) of the (h 0 l) faces of --faces: inclinations 0 … 45° (the rest by the cubic
+#: symmetry, k(90° − φ) = k(φ))
+FACES = ((0, 1), (1, 6), (1, 5), (1, 4), (1, 3), (2, 5), (1, 2), (3, 5), (2, 3), (3, 4),
+         (4, 5), (1, 1))
 
 
 def flat_face_excess(ratio: float) -> float:
@@ -75,6 +80,37 @@ def flat_face_excess(ratio: float) -> float:
     centres = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
     g = compute_geometry(centres, np.full(len(centres), float(ratio)), box=(n, n, 0.0))
     return float(g.exposed_area[np.argmax(centres[:, 2])])
+
+
+def face_excess(ratio: float, h: int, l: int) -> float:
+    """k [-] of the (h 0 l) face of the simple cubic lattice (Δx = 1, radius r = ratio): the
+    exposed area per unit face area, the face inclined at φ = atan(h/l) from (100) about the
+    y axis ((0 0 1) is :func:`flat_face_excess`'s face).
+
+    The lattice sites p with −D ≤ p·n < 0, n = (h, 0, l)/L, L = √(h² + l²), in coordinates
+    (t, y, s) = (p·(l, 0, −h)/L, p_y, p·n): periodic along t with a period of a whole number
+    of the lattice vector (l, 0, −h) (length L) and along y, open along s, D = 8 r + 2; the
+    exposed area of the balls with s > −D/2 (every ball of the surface, none of the bottom's,
+    which lies within 2 r of s = −D) over the periodic face area. Exact geometry.
+    """
+    L = math.hypot(h, l)
+    normal = np.array([h, 0.0, l]) / L
+    along = np.array([l, 0.0, -h]) / L
+    depth = 8.0 * ratio + 2.0
+    n_t = max(1, math.ceil(4.0 * ratio / L))          # periods of at least 4 r
+    n_y = max(8, math.ceil(4.0 * ratio) + 1)
+    span = int(math.ceil(depth + n_t * L)) + 2
+    i, k = np.meshgrid(np.arange(-span, span + 1), np.arange(-span, span + 1), indexing="ij")
+    p = np.column_stack([i.ravel(), np.zeros(i.size), k.ravel()]).astype(np.float64)
+    s, t = p @ normal, p @ along
+    keep = (s >= -depth) & (s < 0.0) & (t >= -1e-9) & (t < n_t * L - 1e-9)
+    s, t = s[keep], t[keep]
+    y = np.arange(n_y, dtype=np.float64)
+    centres = np.column_stack([np.repeat(t, n_y), np.tile(y, len(t)), np.repeat(s, n_y)])
+    g = compute_geometry(centres, np.full(len(centres), float(ratio)),
+                         box=(n_t * L, float(n_y), 0.0))
+    top = centres[:, 2] > -0.5 * depth
+    return float(g.exposed_area[top].sum() / (n_t * L * n_y))
 
 
 def _rates_fd(x, r, modes, step, walls):
@@ -135,11 +171,22 @@ def _factor(config, radius):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("checkpoints", nargs="+", help="checkpoint files of relaxed drops")
+    p.add_argument("checkpoints", nargs="*", help="checkpoint files of relaxed drops")
     p.add_argument("--step", type=float, default=1e-6,
                    help="step of the central differences, relative to the scaling (default "
                         "1e-6)")
+    p.add_argument("--faces", type=float, metavar="RATIO",
+                   help="print k of the (h 0 l) faces of the simple cubic lattice at "
+                        "r/Δx = RATIO (FACES), then the checkpoints' table")
     args = p.parse_args(argv)
+    if args.faces:
+        print(f"(h 0 l) faces of the simple cubic lattice at r/Δx = {args.faces:g}: "
+              "inclination φ from (100) [deg], area excess k")
+        for h, l in FACES:
+            print(f"  ({h} 0 {l})  φ = {math.degrees(math.atan2(h, l)):5.2f}  "
+                  f"k = {face_excess(args.faces, h, l):.4f}")
+    if not args.checkpoints:
+        return
     wall, free = [], []
     flats = {}          # kernel ratio → k_flat
     for path in args.checkpoints:

@@ -222,6 +222,26 @@ def test_energy_screen_flat_face_excess_against_quadrature():
         assert abs(screen.flat_face_excess(ratio) / reference - 1.0) < 1e-13
 
 
+def test_energy_screen_face_excess_symmetry():
+    """k of inclined faces (benchmarks/energy_screen.py's face_excess) against two exact
+    relations of the lattice: (0 0 1) is the (100) face of flat_face_excess, built as a
+    different slab; and (h 0 l) and (l 0 h) are the same face turned by 90° about y (a
+    symmetry of the cubic lattice), built as different slabs."""
+    spec = importlib.util.spec_from_file_location(
+        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
+    screen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(screen)
+    for ratio in (0.9, 1.2):
+        # measured: 1.3e-15 and 3e-16 relative (round-off of the geometry and the sums)
+        assert screen.face_excess(ratio, 0, 1) == pytest.approx(screen.flat_face_excess(ratio),
+                                                                rel=1e-13)
+        assert screen.face_excess(ratio, 1, 2) == pytest.approx(screen.face_excess(ratio, 2, 1),
+                                                                rel=1e-13)
+    # an inclined face has more excess than the (100) face it is cut from (1.178 against
+    # 1.066 at r/Δx = 1.2, benchmarks/README.md)
+    assert screen.face_excess(1.2, 1, 2) > screen.flat_face_excess(1.2) + 0.1
+
+
 def _contact_line_ring():
     spec = importlib.util.spec_from_file_location(
         "contact_line_ring", Path(__file__).parents[1] / "benchmarks" / "contact_line_ring.py")
