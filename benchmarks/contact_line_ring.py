@@ -31,8 +31,9 @@ import numpy as np
 from fvpm.cases.wall_analysis import volume_matched_cap
 from fvpm.cases.wall_drops import FLOOR, liquid_air_factor
 from fvpm.geometry import compute_geometry
+from fvpm.options import WETTING_ENERGIES
 from fvpm.output.checkpoint import read_checkpoint
-from fvpm.surface_tension import balance_angle, wall_mode_rates
+from fvpm.surface_tension import balance_angle, wall_mode_rates, wetting_factor
 
 
 def ring_mask(positions, wetted, spacing: float) -> np.ndarray:
@@ -57,31 +58,34 @@ def ring_forces(geometry, ring, factor: float, gamma: float, angle: float):
     return float(np.mean(liquid_air)), float(np.mean(contact_line)), float(np.mean(wetting))
 
 
-def ring_state(x, r, ring, factor: float, gamma: float, angle: float) -> dict:
+def ring_state(x, r, ring, factor: float, gamma: float, angle: float,
+               wetting: float = 1.0) -> dict:
     """Macroscopic angle and θ_b [deg] of the arrangement x (N, 3), radii r on the floor,
-    with the liquid–air factor c = ``factor``, and :func:`ring_forces` on mask ``ring``."""
+    with the liquid–air factor c = ``factor`` and the wetting energy's factor s = ``wetting``
+    (numerics.wetting_correction), and :func:`ring_forces` on mask ``ring`` (its wetting part
+    times s)."""
     g = compute_geometry(x, r, walls=FLOOR)
     cap = volume_matched_cap(x, r, g.exposed_area, g.volume.sum(), 0.0)
     rates = wall_mode_rates(x, r, FLOOR, geometry=g)
-    liquid_air, contact_line, wetting = ring_forces(g, ring, factor, gamma, angle)
+    liquid_air, contact_line, wetting_force = ring_forces(g, ring, factor, gamma, angle)
     return {"macroscopic": math.degrees(cap["angle"]),
-            "balance": math.degrees(balance_angle(rates, factor)[0]),
+            "balance": math.degrees(balance_angle(rates, factor / wetting)[0]),
             "force_liquid_air": liquid_air, "force_contact_line": contact_line,
-            "force_wetting": wetting}
+            "force_wetting": wetting * wetting_force}
 
 
 def ring_report(x, r, factor: float, spacing: float, gamma: float, angle: float,
-                heights=()) -> dict:
+                heights=(), wetting: float = 1.0) -> dict:
     """The ring of one arrangement (module docstring): its heights over Δx and the median
     height of the wetted balls inside it, and :func:`ring_state` of the arrangement as it is
     (key None) and with the ring moved to each of ``heights`` [Δx]."""
     wetted = compute_geometry(x, r, walls=FLOOR).wall_area[:, 0] > 0.0
     ring = ring_mask(x, wetted, spacing)
-    states = {None: ring_state(x, r, ring, factor, gamma, angle)}
+    states = {None: ring_state(x, r, ring, factor, gamma, angle, wetting)}
     for h in heights:
         y = x.copy()
         y[ring, 2] = h * spacing
-        states[h] = ring_state(y, r, ring, factor, gamma, angle)
+        states[h] = ring_state(y, r, ring, factor, gamma, angle, wetting)
     return {"ring": int(ring.sum()), "wetted": int(wetted.sum()),
             "ring_height": np.quantile(x[ring, 2] / spacing, [0.0, 0.5, 1.0]),
             "inner_height": float(np.median(x[wetted & ~ring, 2] / spacing)),
@@ -104,10 +108,13 @@ def main(argv=None):
         x, r = cp.arrays["positions"], cp.arrays["radii"]
         config = tomllib.loads(cp.config_toml)
         spacing = float(r[0]) / config["case"]["kernel_ratio"]
-        factor = liquid_air_factor(config["numerics"]["surface_tension_correction"],
-                                   float(r[0]), spacing)
+        numerics = config["numerics"]
+        energy = numerics["surface_tension_correction"]
+        factor = liquid_air_factor(energy, float(r[0]), spacing)
+        wetting = float(wetting_factor(numerics.get("wetting_correction", WETTING_ENERGIES[0]),
+                                       energy, r[:1], spacing)[0])
         rep = ring_report(x, r, factor, spacing, config["fluid"]["surface_tension"],
-                          math.radians(args.angle), heights)
+                          math.radians(args.angle), heights, wetting)
         lo, mid, hi = rep["ring_height"]
         print(f"{str(path)[-60:]}: θ {args.angle:g}, {rep['wetted']} wetted balls, ring of "
               f"{rep['ring']}: heights {lo:.3f} / {mid:.3f} / {hi:.3f} (min / median / max), "

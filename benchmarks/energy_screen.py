@@ -31,8 +31,8 @@ Candidates (columns):
   the arrangement; rejected as an energy because it gives the surface layer no cohesion,
   README, surface-tension section);
 * `A/k`: A_LA over the area excess k_flat of the flat (100) face of the simple cubic lattice
-  of the checkpoint's r/Δx (:func:`flat_face_excess`, from the exact geometry of a periodic
-  slab): the constant factor that gives the union's *energy* per smooth area, where eq 29's
+  of the checkpoint's r/Δx (:func:`fvpm.surface_tension.flat_face_excess`, from the exact
+  geometry of a periodic slab): the constant factor that gives the union's *energy* per smooth area, where eq 29's
   factor comes close to its *stiffness* (k_flat = 1.066 and c = 0.826 at r/Δx = 1.2; the
   relaxed drops have k ≈ 1.07 and S ≈ 1.19). No constant factor can give both while S ≠ k.
 
@@ -54,8 +54,9 @@ import numpy as np
 from fvpm.cases.wall_analysis import volume_matched_cap
 from fvpm.cases.wall_drops import FLOOR, liquid_air_factor
 from fvpm.geometry import compute_geometry
+from fvpm.options import WETTING_ENERGIES
 from fvpm.output.checkpoint import read_checkpoint
-from fvpm.surface_tension import balance_angle, wall_mode_rates
+from fvpm.surface_tension import balance_angle, flat_face_excess, wall_mode_rates
 
 WALL_CASES = ("sessile-drop", "drop-impact-hydrophobic", "drop-impact-hydrophilic")
 CANDIDATES = {
@@ -69,23 +70,10 @@ FACES = ((0, 1), (1, 6), (1, 5), (1, 4), (1, 3), (2, 5), (1, 2), (3, 5), (2, 3),
          (4, 5), (1, 1))
 
 
-def flat_face_excess(ratio: float) -> float:
-    """k_flat [-]: the exposed area of a top-layer ball of a flat (100) face of the simple
-    cubic lattice, radius r = ratio·Δx, over the Δx² of face it covers (a slab of n × n × 6
-    balls, periodic along the face with n ≥ 8 and a period of at least 4 r, by the exact
-    geometry; one top-layer ball's value, since all are equal)."""
-    n = max(8, math.ceil(4.0 * ratio) + 1)     # a period of at least 4 r
-    grid = np.arange(n, dtype=np.float64)
-    x, y, z = np.meshgrid(grid, grid, np.arange(6, dtype=np.float64), indexing="ij")
-    centres = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
-    g = compute_geometry(centres, np.full(len(centres), float(ratio)), box=(n, n, 0.0))
-    return float(g.exposed_area[np.argmax(centres[:, 2])])
-
-
 def face_excess(ratio: float, h: int, l: int) -> float:
     """k [-] of the (h 0 l) face of the simple cubic lattice (Δx = 1, radius r = ratio): the
     exposed area per unit face area, the face inclined at φ = atan(h/l) from (100) about the
-    y axis ((0 0 1) is :func:`flat_face_excess`'s face).
+    y axis ((0 0 1) is :func:`fvpm.surface_tension.flat_face_excess`'s face).
 
     The lattice sites p with −D ≤ p·n < 0, n = (h, 0, l)/L, L = √(h² + l²), in coordinates
     (t, y, s) = (p·(l, 0, −h)/L, p_y, p·n): periodic along t with a period of a whole number
@@ -161,12 +149,15 @@ def free_row(x, r, c, step, flat=math.nan):
 
 def _factor(config, radius):
     """c of the run's energy: eq 29's factor with d_ref the initial spacing r/kernel_ratio
-    (NaN for a case without a kernel ratio), or 1 for "none"."""
+    (NaN for a case without a kernel ratio), or 1 for "none"; over the wetting energy's
+    factor s where the run has numerics.wetting_correction = "flat-face" (c/s of
+    :func:`fvpm.cases.wall_drops.liquid_air_factor`)."""
     ratio = config["case"].get("kernel_ratio")
     if not ratio:
         return math.nan
-    return liquid_air_factor(config["numerics"]["surface_tension_correction"], radius,
-                             radius / ratio)
+    numerics = config["numerics"]
+    return liquid_air_factor(numerics["surface_tension_correction"], radius, radius / ratio,
+                             numerics.get("wetting_correction", WETTING_ENERGIES[0]))
 
 
 def main(argv=None):

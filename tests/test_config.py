@@ -55,3 +55,14 @@ def test_surface_energy_is_named_and_a_boolean_says_the_names():
         load_case_config("static-drop", ["numerics.surface_tension_correction=true"])
     with pytest.raises(ConfigError, match=r"= 'projected': must be one of 'paper', 'none'"):
         load_case_config("static-drop", ["numerics.surface_tension_correction=projected"])
+
+
+def test_wetting_energy_is_named():
+    """numerics.wetting_correction names its values ("none", the default, and "flat-face");
+    anything else is refused with the key and the names."""
+    assert load_case_config("sessile-drop").numerics.wetting_correction == "none"
+    cfg = load_case_config("sessile-drop", ["numerics.wetting_correction='flat-face'"])
+    assert cfg.numerics.wetting_correction == "flat-face"
+    with pytest.raises(ConfigError, match=r"numerics\.wetting_correction = 'flat': must be one "
+                                          r"of 'none', 'flat-face'"):
+        load_case_config("sessile-drop", ["numerics.wetting_correction=flat"])

@@ -19,7 +19,7 @@ from fvpm.cases.wall_drops import FLOOR, cap_angle_from_volume, tension_factor, 
 from fvpm.geometry import compute_geometry
 from fvpm.output.checkpoint import latest_checkpoint, read_checkpoint
 from fvpm.particles import Ball, fill_lattice
-from fvpm.surface_tension import balance_angle, wall_mode_rates
+from fvpm.surface_tension import balance_angle, flat_face_excess, wall_mode_rates
 
 MASS_DRIFT_MAX = 1e-12       # measured ≤ 3e-13 (drop impact, 4700 steps)
 MOMENTUM_DRIFT_MAX = 1e-10   # measured ≤ 3e-13 (normalised by the impulses)
@@ -89,6 +89,12 @@ def test_young_angle():
     assert tension_factor("paper", 1.2e-4, 1e-4, 1.07) == pytest.approx(
         (1.0 - 1.0 / 2.4 ** 2) * 1.07, rel=1e-15)
     assert tension_factor("none", 1.2e-4, 1e-4, 1.07) == 1.07
+    # with the flat-face wetting energy (factor s = c k_flat) the balance's factor is c/s:
+    # 1/k_flat for either liquid–air energy, so that Young's balance has θ_Y = θ at k = k_flat
+    k_flat = flat_face_excess(1.2)
+    for energy in ("paper", "none"):
+        assert tension_factor(energy, 1.2e-4, 1e-4, k_flat, "flat-face") == pytest.approx(
+            1.0, rel=1e-14)
 
 
 def test_sessile_cap_start_is_the_cap_of_each_angle():
@@ -203,23 +209,19 @@ def test_energy_screen_on_a_sessile_checkpoint(tmp_path):
     assert 0.0 < macro < 180.0 and np.isfinite(row["P"])
 
 
-def test_energy_screen_flat_face_excess_against_quadrature():
-    """k_flat of benchmarks/energy_screen.py against an independent integral: the top ball of
+def test_flat_face_excess_against_quadrature():
+    """fvpm.surface_tension.flat_face_excess against an independent integral: the top ball of
     a flat (100) face of the simple cubic lattice (Δx = 1, a = ½) is exposed exactly over its
     Voronoi column |x|, |y| < a (equal balls: the radical planes are the mid-planes), and for
     r > √3 a that part of its sphere is the graph over the square, A = ∫∫ r/√(r² − ρ²) dA
     = 2 r ∫_{−a}^{a} asin(a/√(r² − x²)) dx, a smooth integrand (Gauss–Legendre, 40 nodes)."""
-    spec = importlib.util.spec_from_file_location(
-        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
-    screen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(screen)
     nodes, weights = np.polynomial.legendre.leggauss(40)
     a = 0.5
     for ratio in (0.9, 1.2, 1.5, 2.0):
         x = a * nodes
         reference = 2.0 * ratio * a * np.sum(weights * np.arcsin(a / np.sqrt(ratio ** 2 - x * x)))
         # measured: 4.4e-16 to 3.8e-15 relative (round-off of the geometry and the sum)
-        assert abs(screen.flat_face_excess(ratio) / reference - 1.0) < 1e-13
+        assert abs(flat_face_excess(ratio) / reference - 1.0) < 1e-13
 
 
 def test_energy_screen_face_excess_symmetry():
@@ -233,13 +235,13 @@ def test_energy_screen_face_excess_symmetry():
     spec.loader.exec_module(screen)
     for ratio in (0.9, 1.2):
         # measured: 1.3e-15 and 3e-16 relative (round-off of the geometry and the sums)
-        assert screen.face_excess(ratio, 0, 1) == pytest.approx(screen.flat_face_excess(ratio),
+        assert screen.face_excess(ratio, 0, 1) == pytest.approx(flat_face_excess(ratio),
                                                                 rel=1e-13)
         assert screen.face_excess(ratio, 1, 2) == pytest.approx(screen.face_excess(ratio, 2, 1),
                                                                 rel=1e-13)
     # an inclined face has more excess than the (100) face it is cut from (1.178 against
     # 1.066 at r/Δx = 1.2, benchmarks/README.md)
-    assert screen.face_excess(1.2, 1, 2) > screen.flat_face_excess(1.2) + 0.1
+    assert screen.face_excess(1.2, 1, 2) > flat_face_excess(1.2) + 0.1
 
 
 def _contact_line_ring():

@@ -12,9 +12,9 @@ from fvpm.config import build_config
 from fvpm.domain import Domain, box_walls
 from fvpm.fluxes import tait_pressure, tait_sound_speed
 from fvpm.geometry import compute_geometry
-from fvpm.options import SURFACE_ENERGIES
+from fvpm.options import SURFACE_ENERGIES, WETTING_ENERGIES
 from fvpm.solver import Model, fluid_state, simulate
-from fvpm.surface_tension import wall_surface_force
+from fvpm.surface_tension import flat_face_excess, wall_surface_force
 
 FLOOR = Domain.open().with_walls([[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]])
 
@@ -157,13 +157,14 @@ def test_column_in_a_box_conserves_mass_and_closes_the_momentum_balance(geometry
     assert np.abs(final.impulse).max() > 0.5 * m * 9.81 * final.t   # the floor holds it
 
 
+@pytest.mark.parametrize("wetting", WETTING_ENERGIES)
 @pytest.mark.parametrize("correction", SURFACE_ENERGIES)
-def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction):
+def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction, wetting):
     # equal radii: the pair forces (eq 29, factor c) and the particle–wall forces (contact
-    # line, wetting) together are −∇ γ(c A_LA − Σ_w cos θ_w A_LS,w), with c = 1 − 1/η²,
-    # η = 2r/d_ref ("paper"; c = 1 for "none"), also when walls cut the balls; checked by
-    # central differences of the exact areas on a cluster at a box edge (two walls, two
-    # contact angles)
+    # line, wetting) together are −∇ γ(c A_LA − s Σ_w cos θ_w A_LS,w), with c = 1 − 1/η²,
+    # η = 2r/d_ref ("paper"; c = 1 for "none") and s = 1 ("none") or c k_flat(r/d_ref)
+    # ("flat-face"), also when walls cut the balls; checked by central differences of the
+    # exact areas on a cluster at a box edge (two walls, two contact angles)
     rng = np.random.default_rng(4)
     pos = np.column_stack([rng.uniform(0.1, 1.4, 7), rng.uniform(-0.7, 0.7, 7),
                            rng.uniform(0.1, 1.2, 7)]) * 1e-3
@@ -174,17 +175,32 @@ def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction)
     d_ref = 0.5e-3
     cfg = build_config("test", {}, {}, base={
         "fluid": {"surface_tension": 0.072, "sound_speed": 5.0},
-        "numerics": {"surface_tension_correction": correction}, "run": {"t_end": 1e-3}})
+        "numerics": {"surface_tension_correction": correction, "wetting_correction": wetting},
+        "run": {"t_end": 1e-3}})
     model = Model(cfg, domain=dom, reference_spacing=d_ref)
     state = fluid_state(pos, radii, 1000.0, np.zeros_like(pos), dom)
     force = model.surface_tension_force(state, model.evaluate(state).geometry)
     c = 1.0 - (d_ref / (2 * radii[0])) ** 2 if correction == "paper" else 1.0
+    s = c * flat_face_excess(radii[0] / d_ref) if wetting == "flat-face" else 1.0
 
     def energy(p):
         g = compute_geometry(p, radii, walls=(pts, nrm))
-        return 0.072 * (c * g.exposed_area.sum() - np.cos(angles) @ g.wall_area.sum(axis=0))
+        return 0.072 * (c * g.exposed_area.sum()
+                        - s * np.cos(angles) @ g.wall_area.sum(axis=0))
 
     fd = -central_differences(energy, pos, 1e-8)
     # central differences of areas ~1e-6 m² with step 1e-8 m (round-off ~ eps A/step): measured
     # 7e-10 of the largest force; with eq 29's factor on the pair terms only it is 0.19
     assert np.abs(force - fd).max() < 1e-8 * np.abs(fd).max()
+
+
+def test_flat_face_wetting_needs_a_reference_spacing():
+    # the "flat-face" wetting energy's factor is taken at r/d_ref: without d_ref a model with
+    # walls and surface tension is refused, naming the argument
+    cfg = build_config("test", {}, {}, base={
+        "fluid": {"surface_tension": 0.072},
+        "numerics": {"surface_tension_correction": "none", "wetting_correction": "flat-face"},
+        "run": {"t_end": 1e-3}})
+    with pytest.raises(ValueError, match="reference_spacing"):
+        Model(cfg, domain=FLOOR)
+    Model(cfg)                      # no wall: no wetting energy, nothing to refuse

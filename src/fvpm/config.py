@@ -39,6 +39,7 @@ from fvpm.options import (
     PRESSURE_CONSISTENCY,
     SURFACE_ENERGIES,
     UNLIMITED,
+    WETTING_ENERGIES,
 )
 
 __all__ = ["Config", "FluidConfig", "NumericsConfig", "RunConfig", "ConfigError", "Rule",
@@ -72,6 +73,7 @@ class NumericsConfig:
     (docs/method.md §8); ale: strength of the particle-shifting
     velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
     surface_tension_correction: the liquid–air surface energy (fvpm.options.SURFACE_ENERGIES);
+    wetting_correction: the wetting energy of the walls (fvpm.options.WETTING_ENERGIES);
     geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES);
     substeps: Runge–Kutta steps taken on one mid-step geometry (an acoustic sub-cycle; the
     time step of the run is substeps times the stable step of each);
@@ -90,6 +92,7 @@ class NumericsConfig:
     ale: float = 0.0
     mach_cutoff: float = 0.1
     surface_tension_correction: str = "paper"
+    wetting_correction: str = "none"
     geometry_update: str = "mid-step"
     substeps: int = 1
     consistent_pressure: str = "walls"
@@ -214,6 +217,12 @@ _RULES = {
             "the liquid–air surface energy: 'paper' γ c A with eq 29's factor c = 1 − 1/η², "
             "η = (r_i + r_j)/d_ref, d_ref = the initial particle spacing; 'none' γ A, the "
             "exact area of the union of balls (docs/method.md §6)"),
+        "wetting_correction": Rule(
+            str, *_one_of(WETTING_ENERGIES), "-",
+            "the wetting energy of the walls: 'none' γ cos θ A_LS, the exact area of the "
+            "wetted discs (eq 30–34); 'flat-face' γ c k_flat cos θ A_LS, the liquid–air "
+            "energy's factor per unit smooth area on a flat (100) lattice face at r/d_ref, "
+            "so that Young's balance weighs both surfaces alike (docs/method.md §7)"),
         "geometry_update": Rule(
             str, *_one_of(GEOMETRY_UPDATES), "-",
             "when the exact geometry is recomputed: once per step at the predicted mid-step "

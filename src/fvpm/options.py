@@ -6,7 +6,8 @@ elsewhere.
 """
 
 __all__ = ["FLUXES", "AUSM_UP", "LIMITERS", "UNLIMITED", "INTEGRATORS", "SSP_RK2",
-           "GEOMETRY_UPDATES", "SURFACE_ENERGIES", "PAPER", "PRESSURE_CONSISTENCY"]
+           "GEOMETRY_UPDATES", "SURFACE_ENERGIES", "PAPER", "WETTING_ENERGIES", "FLAT_FACE",
+           "PRESSURE_CONSISTENCY"]
 
 #: Interface flux (numerics.flux) → kernel code: AUSM+-up (Liou 2006) or Rusanov.
 FLUXES = {"ausm+up": 0, "rusanov": 1}
@@ -35,6 +36,14 @@ GEOMETRY_UPDATES = ("mid-step", "every-stage")
 #: spacing); "none": γ A, the exact area of the union of balls.
 SURFACE_ENERGIES = ("paper", "none")
 PAPER = SURFACE_ENERGIES[0]
+
+#: The wetting energy (numerics.wetting_correction), docs/method.md §7: "none": γ cos θ_w A_LS,w
+#: of eq 30–34, the exact area of the wetted discs; "flat-face": γ s cos θ_w A_LS,w with
+#: s = c k_flat, the liquid–air energy's own factor per unit smooth area on a flat (100) face
+#: of the simple cubic lattice at r/d_ref (c of numerics.surface_tension_correction, k_flat
+#: that face's area excess), so that Young's balance weighs both surfaces alike.
+WETTING_ENERGIES = ("none", "flat-face")
+FLAT_FACE = WETTING_ENERGIES[1]
 
 
 #: Where the pressure force is made consistent for linear pressure fields

@@ -72,7 +72,7 @@ def run(config, out_dir: Path) -> dict:
     domain = Domain.open().with_walls(*FLOOR, contact_angles=[math.radians(angle)])
     state, dx = initial_state(config, domain)
     c = liquid_air_factor(config.numerics.surface_tension_correction, float(state.radii[0]),
-                          dx)
+                          dx, config.numerics.wetting_correction)
     t_avg = config.run.t_end - config.param("average_window")
     gamma = config.fluid.surface_tension
     t_pic = config.param("picture_time")
@@ -99,7 +99,8 @@ def run(config, out_dir: Path) -> dict:
         mean = {k: float(np.mean([x[k] for x in late])) for k in late[0]}
         _, h_ref, a_ref = spherical_cap(mean["volume"], math.radians(angle))
         ck = tension_factor(config.numerics.surface_tension_correction,
-                            float(state.radii[0]), dx, mean["area_excess"])
+                            float(state.radii[0]), dx, mean["area_excess"],
+                            config.numerics.wetting_correction)
         impact = impact_time()
         res = {"contact_angle_deg": angle, "particles": len(state.radii),
                "resolution_R_dx": config.param("resolution"),

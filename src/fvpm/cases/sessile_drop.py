@@ -98,7 +98,8 @@ def _one(config, out_dir, angle, name):
     domain = floor(angle)
     state = fluid_state(pos, radii, config.fluid.density, np.zeros_like(pos), domain)
     t_avg = config.param("average_from") * config.run.t_end
-    c = liquid_air_factor(config.numerics.surface_tension_correction, float(radii[0]), dx)
+    c = liquid_air_factor(config.numerics.surface_tension_correction, float(radii[0]), dx,
+                          config.numerics.wetting_correction)
     recorder = StepRecorder(lambda s, ev, step: drop_on_wall(s, ev, c, config.fluid),
                             csv=Path(out_dir) / "drop_shape.csv")
 
@@ -108,7 +109,7 @@ def _one(config, out_dir, angle, name):
         mean = {k: float(np.mean([x[k] for x in late])) for k in late[0]}
         _, h_ref, a_ref = spherical_cap(mean["volume"], math.radians(angle))
         ck = tension_factor(config.numerics.surface_tension_correction, float(radii[0]), dx,
-                            mean["area_excess"])
+                            mean["area_excess"], config.numerics.wetting_correction)
         res = {"contact_angle_deg": angle, "particles": len(radii), "resolution_R_dx":
                config.param("resolution"),
                "measured_contact_angle_deg": mean["angle_cap_deg"],

@@ -34,8 +34,8 @@ import numpy as np
 
 from fvpm.cases.wall_analysis import cap_surface_area, volume_matched_cap
 from fvpm.constants import PLOT_UNIFORM_PRESSURE_SPAN
-from fvpm.options import PAPER
-from fvpm.surface_tension import balance_angle, correction_factor, wall_mode_rates
+from fvpm.options import PAPER, WETTING_ENERGIES
+from fvpm.surface_tension import balance_angle, correction_factor, wall_mode_rates, wetting_factor
 
 __all__ = ["drop_on_wall", "cap_angle_from_volume", "young_angle", "liquid_air_factor",
            "tension_factor", "slice_picture", "CAP_METHOD"]
@@ -76,21 +76,29 @@ def young_angle(angle: float, factor: float) -> float:
     return math.acos(cos_y) if -1.0 <= cos_y <= 1.0 else math.nan
 
 
-def liquid_air_factor(energy: str, radius: float, reference_spacing: float) -> float:
-    """c [-] of the liquid–air energy γ c A_LA for the surface energy ``energy``
-    (numerics.surface_tension_correction): eq 29's factor for balls of radius r [m] at the
-    spacing d_ref [m], or 1 for "none"."""
-    if energy != PAPER:
-        return 1.0
-    one = np.zeros(1, dtype=np.int64)
-    return float(correction_factor(one, one, np.array([radius]), reference_spacing)[0])
+def liquid_air_factor(energy: str, radius: float, reference_spacing: float,
+                      wetting: str = WETTING_ENERGIES[0]) -> float:
+    """c/s [-]: the liquid–air energy's factor when the wall energy is written
+    s γ((c/s) A_LA − cos θ A_LS), the form :func:`fvpm.surface_tension.balance_angle` and
+    Young's balance take (the positive s changes no balance). c: eq 29's factor for balls of
+    radius r [m] at the spacing d_ref [m] for the surface energy ``energy``
+    (numerics.surface_tension_correction), or 1 for "none"; s: the wetting energy's factor
+    for ``wetting`` (numerics.wetting_correction, :func:`fvpm.surface_tension.wetting_factor`),
+    1 for "none"."""
+    c = 1.0
+    if energy == PAPER:
+        one = np.zeros(1, dtype=np.int64)
+        c = float(correction_factor(one, one, np.array([radius]), reference_spacing)[0])
+    s = float(wetting_factor(wetting, energy, np.array([radius]), reference_spacing)[0])
+    return c / s
 
 
 def tension_factor(energy: str, radius: float, reference_spacing: float,
-                   area_excess: float) -> float:
-    """c k [-]: the liquid–air energy per unit smooth area over γ, for the surface energy
-    ``energy`` (c of :func:`liquid_air_factor`) and the area excess k."""
-    return liquid_air_factor(energy, radius, reference_spacing) * area_excess
+                   area_excess: float, wetting: str = WETTING_ENERGIES[0]) -> float:
+    """(c/s) k [-]: the liquid–air energy per unit smooth area over the wetting energy's
+    factor times γ, for the energies ``energy`` and ``wetting`` (c/s of
+    :func:`liquid_air_factor`) and the area excess k."""
+    return liquid_air_factor(energy, radius, reference_spacing, wetting) * area_excess
 
 
 def drop_on_wall(state, ev, factor: float, fluid) -> dict:

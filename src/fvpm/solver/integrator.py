@@ -67,13 +67,13 @@ from fvpm.domain import Domain
 from fvpm.fluxes.riemann import ausm_up_diffusion_weights
 from fvpm.geometry import Geometry, geometry_in_order
 from fvpm.neighbours import cell_ids
-from fvpm.options import AUSM_UP, INTEGRATORS, PAPER, SSP_RK2
+from fvpm.options import AUSM_UP, FLAT_FACE, INTEGRATORS, PAPER, SSP_RK2
 from fvpm.solver.consistency import consistency_of
 from fvpm.solver.rhs import RhsParams, renormalisation, right_hand_side, volume_rate
 from fvpm.solver.shifting import shift_velocity
 from fvpm.solver.stability import diffusion_time_step
 from fvpm.solver.state import Rates, State
-from fvpm.surface_tension import surface_tension_flux, wall_surface_force
+from fvpm.surface_tension import surface_tension_flux, wall_surface_force, wetting_factor
 from fvpm.validation import check_centres_radii
 
 __all__ = ["Model", "Evaluation"]
@@ -123,6 +123,11 @@ class Model:
         self.params = RhsParams.from_config(config, self.domain, prescribed_velocity)
         self.reference_spacing = reference_spacing
         self._energy = config.numerics.surface_tension_correction
+        self._wetting = config.numerics.wetting_correction
+        if (gamma > 0.0 and self._wetting == FLAT_FACE and self.domain.n_walls
+                and not (reference_spacing and reference_spacing > 0.0)):
+            raise ValueError(f"reference_spacing: the wetting energy {FLAT_FACE!r} needs "
+                             "d_ref > 0 (the initial particle spacing)")
         self._every_stage = config.numerics.geometry_update == "every-stage"
         self._substeps = config.numerics.substeps
         #: seconds spent, accumulated: sort, neighbours, geometry, assembly (the geometry),
@@ -185,8 +190,11 @@ class Model:
                                         self.reference_spacing)
         wall = None
         if self.domain.n_walls:
+            wetting = (wetting_factor(self._wetting, self._energy, state.radii,
+                                      self.reference_spacing)
+                       if self._wetting == FLAT_FACE else None)
             wall = wall_surface_force(g, gamma, self.domain.contact_angles, self._energy,
-                                      state.radii, self.reference_spacing)
+                                      state.radii, self.reference_spacing, wetting)
         self.timings["surface_tension"] = (self.timings.get("surface_tension", 0.0)
                                            + time.perf_counter() - clock)
         return flux, wall

@@ -12,11 +12,15 @@ gradient is exact to round-off and each arc's contribution is applied with oppos
 the two particles (Σ_i ∂A/∂x_i = 0: momentum is conserved).
 """
 
+import math
+from functools import lru_cache
+
 import numpy as np
 
 from fvpm.geometry import compute_geometry
 
-__all__ = ["free_surface_area", "free_surface_area_gradient", "dilation_stiffness"]
+__all__ = ["free_surface_area", "free_surface_area_gradient", "dilation_stiffness",
+           "flat_face_excess"]
 
 
 def free_surface_area(centres, radii, box=None, walls=None) -> float:
@@ -56,3 +60,23 @@ def dilation_stiffness(centres, radii) -> float:
         raise ValueError(f"centres: the union has no free surface to dilate (Σ x_i·E_i = "
                          f"{volume_rate:.3g}); the dilation stiffness needs a drop")
     return float(0.5 * radius * area_rate / volume_rate)
+
+
+@lru_cache(maxsize=16)
+def flat_face_excess(ratio: float) -> float:
+    """k_flat [-]: the exposed area of a top-layer ball of a flat (100) face of the simple
+    cubic lattice, radius r = ratio·Δx, over the Δx² of face it covers (1.0663 at r/Δx = 1.2,
+    1.0403 at 1.5): the union's area per unit smooth area on that face.
+
+    By the exact geometry of a slab of n × n × 6 balls, periodic along the face with n ≥ 8
+    and a period of at least 4 r (one top-layer ball's value: all are equal). Cached: the
+    wetting energy's factor (:func:`fvpm.surface_tension.wetting_factor`) asks for it.
+    """
+    if not ratio > 0.0:
+        raise ValueError(f"ratio: must be > 0, got {ratio!r}")
+    n = max(8, math.ceil(4.0 * ratio) + 1)     # a period of at least 4 r
+    grid = np.arange(n, dtype=np.float64)
+    x, y, z = np.meshgrid(grid, grid, np.arange(6, dtype=np.float64), indexing="ij")
+    centres = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    g = compute_geometry(centres, np.full(len(centres), float(ratio)), box=(n, n, 0.0))
+    return float(g.exposed_area[np.argmax(centres[:, 2])])

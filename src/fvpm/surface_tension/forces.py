@@ -16,9 +16,10 @@ applied pairwise: momentum is conserved to round-off.
 
 import numpy as np
 
-from fvpm.options import PAPER
+from fvpm.options import FLAT_FACE, PAPER, WETTING_ENERGIES
+from fvpm.surface_tension.area import flat_face_excess
 
-__all__ = ["correction_factor", "surface_tension_flux", "wall_surface_force"]
+__all__ = ["correction_factor", "surface_tension_flux", "wall_surface_force", "wetting_factor"]
 
 
 def correction_factor(first, second, radii, reference_spacing: float) -> np.ndarray:
@@ -38,10 +39,39 @@ def surface_tension_flux(pair_data, radii, gamma: float, energy: str,
     return gamma * pair_data.surface_gradient
 
 
+def wetting_factor(wetting: str, energy: str, radii, reference_spacing: float | None = None):
+    """(N,) s_i [-] of the wetting energy γ Σ_w cos θ_w Σ_i s_i s_iw (docs/method.md §7): 1 for
+    "none"; for "flat-face" c_i k_flat(r_i/d_ref), c_i the liquid–air factor of ``energy``
+    (eq 29's 1 − 1/η_i², η_i = 2 r_i/d_ref, or 1 for "none") and k_flat the area excess of a
+    flat (100) face of the simple cubic lattice of that r/Δx
+    (:func:`fvpm.surface_tension.flat_face_excess`).
+
+    Why: the union's liquid–air energy γ c A_LA carries γ c k per unit area of the smooth
+    surface it stands for (k its area excess), while the wetted discs are flat. Young's
+    balance then sets c k cos θ_Y = cos θ (θ_Y ≈ 150° on a 140° wall). Giving the wetted area
+    the liquid–air energy's factor per unit smooth area on the flat face removes that part of
+    the bias. For equal radii s is one number, and the force stays the exact gradient of
+    γ(c A_LA − s Σ_w cos θ_w A_LS,w).
+    """
+    r = np.asarray(radii, dtype=np.float64)
+    if wetting not in WETTING_ENERGIES:
+        raise ValueError(f"wetting: must be one of {WETTING_ENERGIES}, got {wetting!r}")
+    if wetting != FLAT_FACE:
+        return np.ones(len(r))
+    if not (reference_spacing and reference_spacing > 0.0):
+        raise ValueError(f"reference_spacing: the wetting energy {FLAT_FACE!r} needs d_ref > 0 "
+                         "(the initial particle spacing)")
+    ratios, inverse = np.unique(r / reference_spacing, return_inverse=True)
+    excess = np.array([flat_face_excess(float(q)) for q in ratios])[inverse]
+    c = 1.0 - 1.0 / (2.0 * r / reference_spacing) ** 2 if energy == PAPER else 1.0
+    return c * excess
+
+
 def wall_surface_force(geometry, gamma: float, contact_angles, energy: str, radii=None,
-                       reference_spacing: float | None = None) -> np.ndarray:
+                       reference_spacing: float | None = None, wetting=None) -> np.ndarray:
     """(N, 3) [N] the particle–wall part of the surface-energy force (eq 30–34):
-    −γ c_i ∂A_LA/∂x_i|wall + γ Σ_w cos θ_w ∂A_LS,w/∂x_i (c_i = 1 if ``energy`` is "none").
+    −γ c_i ∂A_LA/∂x_i|wall + γ s_i Σ_w cos θ_w ∂A_LS,w/∂x_i (c_i = 1 if ``energy`` is "none";
+    s_i: ``wetting``, (N,) from :func:`wetting_factor`, or None for 1).
 
     The first term is the contact-line part of the liquid–air gradient (the free arcs on the
     wall circles, ``geometry.free_surface_wall_gradient``),
@@ -50,11 +80,15 @@ def wall_surface_force(geometry, gamma: float, contact_angles, energy: str, radi
     sum as momentum given by the walls.
     "paper": eq 29's factor scales the liquid–air energy, so it scales its wall part too, with
     η_i = 2 r_i/d_ref (the particle and its mirror); for equal radii the force is then the
-    exact gradient of γ(c A_LA − Σ cos θ_w A_LS,w). The wetted discs are flat: no factor.
+    exact gradient of γ(c A_LA − Σ cos θ_w A_LS,w). The wetted discs are flat: no factor
+    unless ``wetting`` gives one.
     """
     cos = np.cos(np.asarray(contact_angles, dtype=np.float64))
     liquid_air = geometry.free_surface_wall_gradient
     if energy == PAPER:
         eta = 2.0 * np.asarray(radii, dtype=np.float64) / reference_spacing
         liquid_air = (1.0 - 1.0 / (eta * eta))[:, None] * liquid_air
-    return gamma * (np.einsum("w,wik->ik", cos, geometry.wetted_area_gradient) - liquid_air)
+    wet = np.einsum("w,wik->ik", cos, geometry.wetted_area_gradient)
+    if wetting is not None:
+        wet = np.asarray(wetting, dtype=np.float64)[:, None] * wet
+    return gamma * (wet - liquid_air)
