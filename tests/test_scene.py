@@ -263,6 +263,12 @@ BAD = [
      r"fluid\.viscosity = -1\.0: must be >= 0"),
     ('[case]\nspacing = 1.0\n[[body]]\nshape = "ball"\nradius = 1e-3\nspacing = 2.5e-4\n',
      r"unknown key 'case\.spacing'"),
+    ('[fluid]\nsurface_tension = 0.072\n[numerics]\nsurface_tension_correction = "none"\n'
+     'wetting_correction = "flat-face"\n[[body]]\nshape = "ball"\nradius = 1e-3\n'
+     'spacing = 2.5e-4\n[[body]]\nshape = "ball"\ncentre = [3e-3, 0, 0]\nradius = 1e-3\n'
+     'spacing = 2e-4\n[[wall]]\nkind = "plane"\npoint = [0, 0, -1.5e-3]\nnormal = [0, 0, 1]\n',
+     r"body\[\*\]\.spacing: the wetting energy numerics\.wetting_correction = 'flat-face' "
+     r"needs one spacing"),
 ]
 
 

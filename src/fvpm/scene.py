@@ -33,7 +33,7 @@ from fvpm.config import Config, ConfigError, Rule, _coerce, build_config, parse_
 from fvpm.constants import WALL_PARALLEL_TOL
 from fvpm.domain import BOX_FACES, Domain, box_walls
 from fvpm.fluxes import density as tait_density
-from fvpm.options import PAPER, SURFACE_ENERGIES
+from fvpm.options import FLAT_FACE, PAPER, SURFACE_ENERGIES, WETTING_ENERGIES
 from fvpm.particles import COVERING_RATIO, Ball, Box, Cylinder, fill_lattice, fill_random
 from fvpm.solver import fluid_state
 
@@ -441,13 +441,19 @@ def _check_physics(config, scene, merged):
         src = merged["initial"][1].get("pressure", scene.source)
         raise ConfigError(f"{src}: initial.pressure = 'hydrostatic': needs a non-zero "
                           "fluid.gravity")
+    spacings = {b.spacing for b in scene.bodies if b.operation == "union"}
     if (config.fluid.surface_tension > 0.0
-            and config.numerics.surface_tension_correction == PAPER
-            and len({b.spacing for b in scene.bodies if b.operation == "union"}) > 1):
+            and config.numerics.surface_tension_correction == PAPER and len(spacings) > 1):
         raise ConfigError(f"{scene.source}: body[*].spacing: the surface-tension correction "
                           f"numerics.surface_tension_correction = {PAPER!r} needs one spacing "
                           "for all bodies (its d_ref); use one spacing or another surface "
                           f"energy ({', '.join(repr(e) for e in SURFACE_ENERGIES[1:])})")
+    if (config.fluid.surface_tension > 0.0 and scene.walls
+            and config.numerics.wetting_correction == FLAT_FACE and len(spacings) > 1):
+        raise ConfigError(f"{scene.source}: body[*].spacing: the wetting energy "
+                          f"numerics.wetting_correction = {FLAT_FACE!r} needs one spacing for "
+                          "all bodies (its d_ref); use one spacing or the wetting energy "
+                          f"{WETTING_ENERGIES[0]!r}")
 
 
 # --------------------------------------------------------------------------- particles

@@ -17,7 +17,8 @@ the drop's volume), against the spherical cap of the drop's own volume at θ (su
 `runs`); also the angles from the volume and the exact wetted area and from the union's
 height and the wetted radius, which carry the contact-line zone with them; and the area excess
 k of the union over the cap, with the angle θ_Y = arccos(cos θ/(c k)) of Young's balance of
-the discrete energy (c: eq 29's factor; :func:`fvpm.cases.wall_drops.young_angle`; null in
+the discrete energy (c: eq 29's factor, over the wetting energy's factor s with
+numerics.wetting_correction = "flat-face"; :func:`fvpm.cases.wall_drops.young_angle`; null in
 summary.json where |cos θ| > c k: no angle balances, the drop would spread or dewet), and the
 balance angle θ_b at which the drop's arrangement is in balance with its discrete energy
 (:func:`fvpm.surface_tension.balance_angle`: a macroscopic angle off θ with θ_b = θ is a bias

@@ -19,7 +19,9 @@ the exact geometry, not on particle centres:
 * area excess k = A_LA/(2π R_s H): the union's liquid–air area over the smooth cap's. The
   energy γ c A_LA then carries γ c k per unit area of the smooth surface, while the wetted
   discs are flat (their energy per unit base area is exactly γ cos θ), so Young's balance of
-  the discrete energy gives cos θ_Y = cos θ / (c k) (:func:`young_angle`);
+  the discrete energy gives cos θ_Y = cos θ / (c k) (:func:`young_angle`); with the
+  flat-face wetting energy γ s cos θ A_LS (numerics.wetting_correction) c/s takes c's place
+  (:func:`liquid_air_factor`);
 * balance angle θ_b: the contact angle at which the arrangement is in balance with its
   discrete energy γ(c A_LA − cos θ A_LS) under a uniform (or, with gravity, hydrostatic)
   pressure, for the spreading and the stretching of the drop
