@@ -6,11 +6,12 @@ wetted balls (the vertical line through their mean position). For each checkpoin
 `sessile-drop` or a drop impact this prints the ring's heights against those of the wetted
 balls inside it (in Δx), the macroscopic angle of the arrangement
 (:func:`fvpm.cases.wall_analysis.volume_matched_cap`), its balance angle θ_b with the run's
-energy (:func:`fvpm.surface_tension.balance_angle`, eq 29's factor of the run), the surface
-forces on the ring balls along the wall normal (liquid–air, its contact-line part, and
-wetting parts of the exact gradient, mean per ring ball), and all of these again with the ring alone moved to each
-``--height`` (the rest of the arrangement kept). README, walls section, says what it shows:
-the ring's height is a lever of several degrees per tenth of Δx on the balance.
+energy (:func:`fvpm.surface_tension.balance_angle`, with the run's liquid–air and wetting
+factors), the surface forces on the ring balls along the wall normal (liquid–air, its
+contact-line part, and wetting parts of the exact gradient, mean per ring ball), and all of
+these again with the ring alone moved to each ``--height`` (the rest of the arrangement
+kept). README, walls section, says what it shows: the ring's height is a lever of several
+degrees per tenth of Δx on the balance.
 
 Run:  python benchmarks/contact_line_ring.py --angle 40 RUN/theta40/checkpoints/*.h5
                                             [--height 0.5 [--height 0.8 ...]]

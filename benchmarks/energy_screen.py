@@ -32,9 +32,11 @@ Candidates (columns):
   README, surface-tension section);
 * `A/k`: A_LA over the area excess k_flat of the flat (100) face of the simple cubic lattice
   of the checkpoint's r/Δx (:func:`fvpm.surface_tension.flat_face_excess`, from the exact
-  geometry of a periodic slab): the constant factor that gives the union's *energy* per smooth area, where eq 29's
-  factor comes close to its *stiffness* (k_flat = 1.066 and c = 0.826 at r/Δx = 1.2; the
-  relaxed drops have k ≈ 1.07 and S ≈ 1.19). No constant factor can give both while S ≠ k.
+  geometry of a periodic slab): the constant factor that gives the union's *energy* per
+  smooth area, where eq 29's factor comes close to its *stiffness* (k_flat = 1.066 and
+  c = 0.826 at r/Δx = 1.2; the relaxed drops have k ≈ 1.07 and S ≈ 1.19). No constant
+  factor can give both while S ≠ k; on the floor its balance is that of the flat-face
+  wetting energy (numerics.wetting_correction = "flat-face") with eq 29's factor.
 
 Run:  python benchmarks/energy_screen.py RUN/checkpoints/checkpoint_*.h5 ... [--step 1e-6]
       python benchmarks/energy_screen.py --faces 1.2     # k of inclined lattice faces
