@@ -44,25 +44,21 @@ def test_checkpoint_interval_is_validated():
         load_case_config("free-drop", ["run.checkpoint_interval=-1"])
 
 
-def test_surface_energy_is_named_and_a_boolean_says_the_names():
-    """numerics.surface_tension_correction names its values ("paper", "none"); the boolean
-    of older case files is refused with the names it takes now."""
-    assert load_case_config("static-drop").numerics.surface_tension_correction == "paper"
-    cfg = load_case_config("static-drop", ["numerics.surface_tension_correction='none'"])
-    assert cfg.numerics.surface_tension_correction == "none"
+def test_surface_energies_are_named_and_a_boolean_says_the_names():
+    """numerics.surface_tension_correction ("paper", "none") and numerics.wetting_correction
+    ("none", "flat-face") name their values; anything else is refused with the key and the
+    names, and the boolean of older case files with the names the key takes now."""
+    for key, case, default, other, bad, names in (
+            ("surface_tension_correction", "static-drop", "paper", "none", "projected",
+             "'paper', 'none'"),
+            ("wetting_correction", "sessile-drop", "none", "flat-face", "flat",
+             "'none', 'flat-face'")):
+        assert getattr(load_case_config(case).numerics, key) == default
+        cfg = load_case_config(case, [f"numerics.{key}='{other}'"])
+        assert getattr(cfg.numerics, key) == other
+        with pytest.raises(ConfigError, match=rf"numerics\.{key} = '{bad}': must be one of "
+                                              rf"{names}"):
+            load_case_config(case, [f"numerics.{key}={bad}"])
     with pytest.raises(ConfigError, match=r"numerics\.surface_tension_correction = True: must "
                                           r"be a string, one of 'paper', 'none'"):
         load_case_config("static-drop", ["numerics.surface_tension_correction=true"])
-    with pytest.raises(ConfigError, match=r"= 'projected': must be one of 'paper', 'none'"):
-        load_case_config("static-drop", ["numerics.surface_tension_correction=projected"])
-
-
-def test_wetting_energy_is_named():
-    """numerics.wetting_correction names its values ("none", the default, and "flat-face");
-    anything else is refused with the key and the names."""
-    assert load_case_config("sessile-drop").numerics.wetting_correction == "none"
-    cfg = load_case_config("sessile-drop", ["numerics.wetting_correction='flat-face'"])
-    assert cfg.numerics.wetting_correction == "flat-face"
-    with pytest.raises(ConfigError, match=r"numerics\.wetting_correction = 'flat': must be one "
-                                          r"of 'none', 'flat-face'"):
-        load_case_config("sessile-drop", ["numerics.wetting_correction=flat"])
