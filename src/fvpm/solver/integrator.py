@@ -124,6 +124,7 @@ class Model:
         self.reference_spacing = reference_spacing
         self._energy = config.numerics.surface_tension_correction
         self._wetting = config.numerics.wetting_correction
+        self._wetting_cache = None        # (radii array, its wetting factors)
         if (gamma > 0.0 and self._wetting == FLAT_FACE and self.domain.n_walls
                 and not (reference_spacing and reference_spacing > 0.0)):
             raise ValueError(f"reference_spacing: the wetting energy {FLAT_FACE!r} needs "
@@ -177,6 +178,16 @@ class Model:
         self.timings["fluxes"] = self.timings.get("fluxes", 0.0) + time.perf_counter() - clock
         return Evaluation(g, volume, r.density, r.pressure, r.sound_speed, r.rates)
 
+    def _wetting_factor(self, radii):
+        """(N,) s_i of the wetting energy (:func:`fvpm.surface_tension.wetting_factor`), or
+        None for "none"; computed once for the run's radii array."""
+        if self._wetting != FLAT_FACE:
+            return None
+        if self._wetting_cache is None or self._wetting_cache[0] is not radii:
+            self._wetting_cache = (radii, wetting_factor(self._wetting, self._energy, radii,
+                                                         self.reference_spacing))
+        return self._wetting_cache[1]
+
     def _surface_forces(self, state: State, g: Geometry):
         """(pair flux (P, 3) or None, particle–wall force (N, 3) or None) of the surface
         energy at geometry g (:mod:`fvpm.surface_tension`)."""
@@ -190,11 +201,9 @@ class Model:
                                         self.reference_spacing)
         wall = None
         if self.domain.n_walls:
-            wetting = (wetting_factor(self._wetting, self._energy, state.radii,
-                                      self.reference_spacing)
-                       if self._wetting == FLAT_FACE else None)
             wall = wall_surface_force(g, gamma, self.domain.contact_angles, self._energy,
-                                      state.radii, self.reference_spacing, wetting)
+                                      state.radii, self.reference_spacing,
+                                      self._wetting_factor(state.radii))
         self.timings["surface_tension"] = (self.timings.get("surface_tension", 0.0)
                                            + time.perf_counter() - clock)
         return flux, wall
