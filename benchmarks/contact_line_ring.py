@@ -60,12 +60,12 @@ def ring_forces(geometry, ring, factor: float, gamma: float, angle: float):
 
 
 def ring_state(x, r, ring, factor: float, gamma: float, angle: float,
-               wetting: float = 1.0) -> dict:
+               wetting: float = 1.0, geometry=None) -> dict:
     """Macroscopic angle and θ_b [deg] of the arrangement x (N, 3), radii r on the floor,
     with the liquid–air factor c = ``factor`` and the wetting energy's factor s = ``wetting``
     (numerics.wetting_correction), and :func:`ring_forces` on mask ``ring`` (its wetting part
-    times s)."""
-    g = compute_geometry(x, r, walls=FLOOR)
+    times s); geometry: compute_geometry's result for x, if already computed."""
+    g = compute_geometry(x, r, walls=FLOOR) if geometry is None else geometry
     cap = volume_matched_cap(x, r, g.exposed_area, g.volume.sum(), 0.0)
     rates = wall_mode_rates(x, r, FLOOR, geometry=g)
     liquid_air, contact_line, wetting_force = ring_forces(g, ring, factor, gamma, angle)
@@ -80,9 +80,10 @@ def ring_report(x, r, factor: float, spacing: float, gamma: float, angle: float,
     """The ring of one arrangement (module docstring): its heights over Δx and the median
     height of the wetted balls inside it, and :func:`ring_state` of the arrangement as it is
     (key None) and with the ring moved to each of ``heights`` [Δx]."""
-    wetted = compute_geometry(x, r, walls=FLOOR).wall_area[:, 0] > 0.0
+    g = compute_geometry(x, r, walls=FLOOR)
+    wetted = g.wall_area[:, 0] > 0.0
     ring = ring_mask(x, wetted, spacing)
-    states = {None: ring_state(x, r, ring, factor, gamma, angle, wetting)}
+    states = {None: ring_state(x, r, ring, factor, gamma, angle, wetting, g)}
     for h in heights:
         y = x.copy()
         y[ring, 2] = h * spacing

@@ -172,7 +172,7 @@ def main(argv=None):
                    help="print k of the (h 0 l) faces of the simple cubic lattice at "
                         "r/Δx = RATIO (FACES), then the checkpoints' table")
     args = p.parse_args(argv)
-    if args.faces:
+    if args.faces is not None:
         print(f"(h 0 l) faces of the simple cubic lattice at r/Δx = {args.faces:g}: "
               "inclination φ from (100) [deg], area excess k")
         for h, l in FACES:
@@ -181,23 +181,21 @@ def main(argv=None):
     if not args.checkpoints:
         return
     wall, free = [], []
-    flats = {}          # kernel ratio → k_flat
     for path in args.checkpoints:
         cp = read_checkpoint(path)
         x, r = cp.arrays["positions"], cp.arrays["radii"]
         config = tomllib.loads(cp.config_toml)
         c = _factor(config, float(r[0]))
         ratio = config["case"].get("kernel_ratio")
-        if ratio not in flats:
-            flats[ratio] = flat_face_excess(ratio) if ratio else math.nan
+        flat = flat_face_excess(ratio) if ratio else math.nan      # cached per ratio
         head = (str(path)[-56:], len(r), cp.t * 1e3, c)
         if config["case"]["name"] in WALL_CASES:
             fluid = config["fluid"]
             wall.append((head, wall_row(x, r, c, args.step, fluid["gravity"],
                                         fluid["density"] / fluid["surface_tension"],
-                                        flats[ratio])))
+                                        flat)))
         else:
-            free.append((head, free_row(x, r, c, args.step, flats[ratio])))
+            free.append((head, free_row(x, r, c, args.step, flat)))
     cols = f"{'checkpoint':56s} {'N':>5s} {'t [ms]':>7s} {'c':>6s}"
     if free:
         print("free drops: energy per area k and dilation stiffness S (smooth surface: 1, 1)")

@@ -190,7 +190,8 @@ def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction,
 
     fd = -central_differences(energy, pos, 1e-8)
     # central differences of areas ~1e-6 m² with step 1e-8 m (round-off ~ eps A/step): measured
-    # 7e-10 of the largest force; with eq 29's factor on the pair terms only it is 0.19
+    # 5.6e-10 to 6.3e-10 of the largest force for the four energies; with eq 29's factor on the
+    # pair terms only it is 0.19
     assert np.abs(force - fd).max() < 1e-8 * np.abs(fd).max()
 
 

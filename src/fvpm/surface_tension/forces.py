@@ -39,6 +39,16 @@ def surface_tension_flux(pair_data, radii, gamma: float, energy: str,
     return gamma * pair_data.surface_gradient
 
 
+def _particle_factor(energy: str, radii, reference_spacing: float | None) -> np.ndarray:
+    """(N,) c_i of the liquid–air energy ``energy`` for each particle and its mirror in a wall:
+    eq 29's factor with η_i = 2 r_i/d_ref ("paper"), or 1 ("none")."""
+    r = np.asarray(radii, dtype=np.float64)
+    if energy != PAPER:
+        return np.ones(len(r))
+    own = np.arange(len(r))
+    return correction_factor(own, own, r, reference_spacing)
+
+
 def wetting_factor(wetting: str, energy: str, radii, reference_spacing: float | None = None):
     """(N,) s_i [-] of the wetting energy γ Σ_w cos θ_w Σ_i s_i s_iw (docs/method.md §7): 1 for
     "none"; for "flat-face" c_i k_flat(r_i/d_ref), c_i the liquid–air factor of ``energy``
@@ -63,8 +73,7 @@ def wetting_factor(wetting: str, energy: str, radii, reference_spacing: float | 
                          "(the initial particle spacing)")
     ratios, inverse = np.unique(r / reference_spacing, return_inverse=True)
     excess = np.array([flat_face_excess(float(q)) for q in ratios])[inverse]
-    c = 1.0 - 1.0 / (2.0 * r / reference_spacing) ** 2 if energy == PAPER else 1.0
-    return c * excess
+    return _particle_factor(energy, r, reference_spacing) * excess
 
 
 def wall_surface_force(geometry, gamma: float, contact_angles, energy: str, radii=None,
@@ -86,8 +95,7 @@ def wall_surface_force(geometry, gamma: float, contact_angles, energy: str, radi
     cos = np.cos(np.asarray(contact_angles, dtype=np.float64))
     liquid_air = geometry.free_surface_wall_gradient
     if energy == PAPER:
-        eta = 2.0 * np.asarray(radii, dtype=np.float64) / reference_spacing
-        liquid_air = (1.0 - 1.0 / (eta * eta))[:, None] * liquid_air
+        liquid_air = _particle_factor(energy, radii, reference_spacing)[:, None] * liquid_air
     wet = np.einsum("w,wik->ik", cos, geometry.wetted_area_gradient)
     if wetting is not None:
         wet = np.asarray(wetting, dtype=np.float64)[:, None] * wet
