@@ -131,7 +131,7 @@ def _arc_cover(ws, c, pos, nbrs, full):
         cover.add(int(nbrs[ws.circ_slot[ws.inside[c, e]]]))
     for e in range(0, ws.ev_n[c], 2):
         q = ws.ev_q[c, e] - 1
-        a0, a1 = ws.pos_in[c, q], ws.pos_out[c, q]
+        a0, a1 = ws.rank[c, e], ws.rank[c, e + 1]
         if (a0 <= pos < a1) if a0 <= a1 else (pos >= a0 or pos < a1):
             cover.add(int(nbrs[ws.circ_slot[q]]))
     return cover

@@ -103,7 +103,7 @@ class Workspace(NamedTuple):
     ev[c, e]:   angle t in [0, 2π), cos t, sin t of the e-th crossing event on circle c;
     ev_q[c, e]: +(q+1) where C_c enters cap q, −(q+1) where it leaves it (entry, exit pairs);
                 ev_n[c] events.
-    pos_in/pos_out[c, q]: sorted position of the entry/exit event of q on C_c.
+    rank[c, e]: sorted position of the e-th event of C_c.
     key, order: the sorted angles of the circle being summed and its events in that order.
     bucket, bins: counting-sort bins (2·n + 1) and the bin of each event (see fvpm.geometry.sweep).
     trig[:, a]: for the a-th event of the circle being summed, in angular order: t (0), sin t (1),
@@ -119,7 +119,7 @@ class Workspace(NamedTuple):
     weights[n]: w(n) for n = 0 … k + 1.
     arc_rec, arc_val: per-arc records (circle, position, coverage; t0, t1, ½∫x × dx, ∫ω) when
                 partition_sphere is asked to record (the inspection API), else one row.
-    Indices are int32 (inside, pos_in and pos_out hold k² of them): half the bytes of int64.
+    Indices are int32 (inside holds k² of them, rank and ev_q 2k² each): half the bytes of int64.
     """
 
     kind: np.ndarray
@@ -131,8 +131,7 @@ class Workspace(NamedTuple):
     ev: np.ndarray
     ev_q: np.ndarray
     ev_n: np.ndarray
-    pos_in: np.ndarray
-    pos_out: np.ndarray
+    rank: np.ndarray
     key: np.ndarray
     order: np.ndarray
     bucket: np.ndarray
@@ -160,7 +159,7 @@ def workspace(kmax, n_walls, record_arcs):
         np.empty(k, np.int32), np.empty(k, np.int32), np.empty(k, np.int32),
         np.empty((k, 18)), np.empty((k, k), np.int32), np.empty(k, np.int32),
         np.empty((k, e, 3)), np.empty((k, e), np.int32), np.empty(k, np.int32),
-        np.empty((k, k), np.int32), np.empty((k, k), np.int32),
+        np.empty((k, e), np.int32),
         np.empty(e), np.empty(e, np.int32), np.empty(2 * e + 1, np.int32), np.empty(e, np.int32),
         np.empty((9, e + 1)), np.empty((e + 1, 4)), np.empty((k, 7)),
         np.empty(k, np.int32), np.empty((N_PF, k)),

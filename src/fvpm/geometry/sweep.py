@@ -83,7 +83,7 @@ def arc_sums(nc, r, n_full, record, ws):
     (Γ, G: 4 floats) of every circle's whole length, which each full cover receives).
     """
     frame, circ_slot, inside, in_n = ws.frame, ws.circ_slot, ws.inside, ws.in_n
-    ev, ev_q, ev_n, pos_in, pos_out = ws.ev, ws.ev_q, ws.ev_n, ws.pos_in, ws.pos_out
+    ev, ev_q, ev_n, rank = ws.ev, ws.ev_q, ws.ev_n, ws.rank
     key, order, bucket, bins, trig, pref = ws.key, ws.order, ws.bucket, ws.bins, ws.trig, ws.pref
     acc, weights, arc_rec, arc_val = ws.acc, ws.weights, ws.arc_rec, ws.arc_val
     two_pi = 2.0 * math.pi
@@ -155,6 +155,12 @@ def arc_sums(nc, r, n_full, record, ws):
             trig[6, a] = ly
             trig[7, a] = lz
             trig[8, a] = arc_pole_area(r, h, sg, dt, trig[3, a], trig[3, a + 1])
+        # running prefix sums in registers (stored for the distribution below): a sum read
+        # back from pref would wait for the store of the previous arc at every arc
+        p0 = 0.0
+        p1 = 0.0
+        p2 = 0.0
+        p3 = 0.0
         pref[0, 0] = 0.0
         pref[0, 1] = 0.0
         pref[0, 2] = 0.0
@@ -170,12 +176,11 @@ def arc_sums(nc, r, n_full, record, ws):
         wo = weights[m + 1]
         for a in range(n_seg):
             if ne > 0:
-                qq = ev_q[c, order[a]]
-                enter = qq > 0
+                o = order[a]
+                rank[c, o] = a
+                qq = ev_q[c, o]
                 q = abs(qq) - 1
-                pos_in[c, q] = a if enter else pos_in[c, q]
-                pos_out[c, q] = pos_out[c, q] if enter else a
-                step = 1 if enter else -1
+                step = 1 if qq > 0 else -1
                 q_wall = circ_slot[q] < 0
                 mw += step if q_wall else 0
                 m += 0 if q_wall else step
@@ -189,10 +194,10 @@ def arc_sums(nc, r, n_full, record, ws):
             if mw == 0 and not on_wall:
                 # faces: inside cap c has coverage m+1, outside m
                 dw = wo - w_m
-                pref[a + 1, 0] = pref[a, 0] + dw * lx
-                pref[a + 1, 1] = pref[a, 1] + dw * ly
-                pref[a + 1, 2] = pref[a, 2] + dw * lz
-                pref[a + 1, 3] = pref[a, 3] + dw * om
+                p0 += dw * lx
+                p1 += dw * ly
+                p2 += dw * lz
+                p3 += dw * om
                 own0 += wo * lx
                 own1 += wo * ly
                 own2 += wo * lz
@@ -216,10 +221,10 @@ def arc_sums(nc, r, n_full, record, ws):
             elif mw == 0:
                 # wall arc: the face inside (behind the wall) weighs 0, the one outside has
                 # coverage m: weights 0 − w(m) for Γ, 0 − 1/(m+1) for the self term
-                pref[a + 1, 0] = pref[a, 0] - w_m * lx
-                pref[a + 1, 1] = pref[a, 1] - w_m * ly
-                pref[a + 1, 2] = pref[a, 2] - w_m * lz
-                pref[a + 1, 3] = pref[a, 3] - w_m * om
+                p0 -= w_m * lx
+                p1 -= w_m * ly
+                p2 -= w_m * lz
+                p3 -= w_m * om
                 self_area -= om / (m + 1.0)
                 if m == 0:
                     exp_area -= om
@@ -229,10 +234,11 @@ def arc_sums(nc, r, n_full, record, ws):
                     wgx -= r * dt * ux     # r Δt n_w (module docstring), u = −n_w
                     wgy -= r * dt * uy
                     wgz -= r * dt * uz
-            else:
-                # behind another wall: both faces weigh 0
-                for x in range(4):
-                    pref[a + 1, x] = pref[a, x]
+            # (behind another wall both faces weigh 0: the sums do not change)
+            pref[a + 1, 0] = p0
+            pref[a + 1, 1] = p1
+            pref[a + 1, 2] = p2
+            pref[a + 1, 3] = p3
             if record:
                 arc_rec[n_arcs, 0] = c
                 arc_rec[n_arcs, 1] = a
@@ -255,8 +261,8 @@ def arc_sums(nc, r, n_full, record, ws):
             sq_ = circ_slot[q]
             if sq_ < 0:
                 continue
-            a0 = pos_in[c, q]
-            a1 = pos_out[c, q]
+            a0 = rank[c, e]
+            a1 = rank[c, e + 1]
             # the arcs from a0 to a1, through t = 0 where a0 > a1 (a select: wrapping
             # intervals are random); (0 − p0) + p1 is p1 − p0 bit for bit
             wrap = a0 > a1
