@@ -333,8 +333,53 @@ def test_renormalised_gradients_are_exact_for_linear_fields():
     g2 = compute_geometry(pair, np.array([1.0, 1.0]))
     phi = np.array([[1.0], [3.0]])
     ren2 = renormalisation(g2.pair_data, 2)
-    assert np.all(np.abs(ren2.det) < 1e-30)
+    assert np.all(ren2.inverse_norm == 0.0)      # det M_i = 0: no inverse
     plain = gradients(phi, g2.pair_data, g2.volume, ren2)
     delta = g2.pair_data.delta[0]
     b = 0.5 * (phi[1, 0] - phi[0, 0]) * delta       # the same for both particles
     assert np.allclose(plain[:, 0, :], b[None, :] / g2.volume[:, None], rtol=1e-15, atol=0)
+
+
+#: A contact-line particle (row 0) and its 8 neighbours, in units of Δx (r = 1.2 Δx, the floor
+#: z = 0): a 40° sessile drop at R/Δx = 6 (flat-face wetting energy, ALE 0.1) at t = 0.2434 s,
+#: the step before its viscous stress blew the run up (docs/method.md §8).
+PRESSED_CONTACT_LINE = np.array([
+    [0.000000, 0.000000, 0.012104],
+    [-1.023539, -1.408891, 1.18954],
+    [-1.737033, -0.380051, 1.20576],
+    [-0.366631, -0.824823, 0.59739],
+    [0.052010, -1.885265, 0.66844],
+    [0.684400, -1.183638, 1.82e-07],
+    [-0.908159, -0.000858, 0.601015],
+    [-1.790276, 0.806251, 0.695483],
+    [-0.791569, 1.075584, 2.16e-08],
+])
+
+
+def test_ill_conditioned_renormalisation_falls_back_to_the_plain_gradient():
+    """The pressed contact-line particle has det M_i = 4.5e-5 V_i³, far above the former
+    threshold (1e-6 V_i³), yet singular values 0.75, 0.60 and 1.0e-4 times V_i: its
+    amplification V_i‖M_i⁻¹‖_F is 1.0e4 (measured) against GRADIENT_AMPLIFICATION_MAX = 20.
+    On a field that is not linear its renormalised gradient is 165 times the plain one
+    (measured on this seed); it must take the plain gradient b_i/V_i, to round-off."""
+    from fvpm.constants import GRADIENT_AMPLIFICATION_MAX
+    from fvpm.solver.rhs import gradients, renormalisation
+
+    centres = PRESSED_CONTACT_LINE
+    radii = np.full(len(centres), 1.2)
+    floor = (np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))
+    g = compute_geometry(centres, radii, walls=floor)
+    pd = g.pair_data
+    renorm = renormalisation(pd, len(radii))
+    amplification = g.volume[0] * renorm.inverse_norm[0]
+    assert 5e3 < amplification and amplification > GRADIENT_AMPLIFICATION_MAX
+    phi = np.random.default_rng(3).normal(size=(len(radii), 1))
+    grad = gradients(phi, pd, g.volume, renorm)
+    b = np.zeros(3)
+    for p in range(len(pd.first)):
+        a, c = pd.first[p], pd.second[p]
+        if 0 in (a, c):
+            b += 0.5 * (phi[c, 0] - phi[a, 0]) * pd.delta[p]
+    assert np.allclose(grad[0, 0], b / g.volume[0], rtol=1e-14, atol=0)
+    renormalised = renorm.inverse[0] @ b
+    assert np.linalg.norm(renormalised) > 100.0 * np.linalg.norm(b / g.volume[0])

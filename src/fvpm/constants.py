@@ -12,7 +12,7 @@ __all__ = [
     "POLE_MARGIN_FALLBACK",
     "CROSSING_BAND",
     "EMPTY_SURFACE_TOL",
-    "GRADIENT_DET_TOL",
+    "GRADIENT_AMPLIFICATION_MAX",
     "PROJECTION_TOL",
     "LIMITER_EPS",
     "FIT_OMEGA_TOL",
@@ -75,10 +75,18 @@ CROSSING_BAND = 1e-6
 #: such surfaces of zero area (measured ≤ 1e-15 r² on lattices), which carry no weight.
 EMPTY_SURFACE_TOL = 1e-12
 
-#: Renormalised gradient (fvpm.solver.rhs.gradients): the correction matrix M_i is used only
-#: where |det M_i| exceeds this times V_i³ (M_i ≈ V_i·I in the bulk, so det ≈ V_i³); below,
-#: the plain FVPM gradient is used (too few or coplanar neighbours).
-GRADIENT_DET_TOL = 1e-6
+#: Renormalised gradient (fvpm.solver.rhs.gradients): M_i⁻¹ is used only where its
+#: amplification V_i‖M_i⁻¹‖_F is at most this (√3 for M_i = V_i·I); elsewhere the plain FVPM
+#: gradient b_i/V_i. A particle's viscous stiffness grows with it. The free-drop scene, on
+#: which the viscous time-step factor was scanned, has amplifications up to 3.5, and the
+#: default factor keeps a margin of 6.1 to the limit found there (docs/method.md §8):
+#: 3.5 × 6.1 ≈ 21, rounded down. Measured elsewhere: 1.7–3.2 in the bulk, 3.2–7.3 at free
+#: surfaces (lattice cubes, corners included), 2–4.3 in the wall layers of `hydrostatic`,
+#: 12–16 at the edge of a block on a wall; in the random packings of `cube-drop-coarse` and
+#: `cube-drop` ≤ 24 and ≤ 12 for 99.9 % of the particles (max 50 and 30); 40 to 1.2e4 for
+#: contact-line particles pressed onto a wall (h < 0.1 Δx; a 40° sessile drop, whose viscous
+#: stress blew up after 0.24 s), up to 2.6e4 at the dam-break front.
+GRADIENT_AMPLIFICATION_MAX = 20.0
 
 #: Particle shifting (fvpm.solver.shifting): a surface or wall normal whose part orthogonal to
 #: the normals already projected out is below this fraction of its length adds no constraint

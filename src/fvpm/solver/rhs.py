@@ -60,7 +60,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from fvpm.constants import GRADIENT_DET_TOL, LIMITER_EPS
+from fvpm.constants import GRADIENT_AMPLIFICATION_MAX, LIMITER_EPS
 from fvpm.domain import Domain
 from fvpm.fluxes import (
     ausm_up_flux,
@@ -219,11 +219,12 @@ def _first_cofactors(m):
 
 
 class Renormalisation(NamedTuple):
-    """M_i⁻¹ of one geometry, shared by every stage on it: inverse (N, 3, 3) [1/m³] (zero
-    where det M_i = 0) and det (N,) [m⁹] of M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i)."""
+    """M_i⁻¹ of one geometry, shared by every stage on it: inverse (N, 3, 3) [1/m³] of
+    M_i = ½ Σ_j Δ_ij ⊗ (x_j − x_i) and its Frobenius norm inverse_norm (N,) [1/m³], both zero
+    where det M_i = 0."""
 
     inverse: np.ndarray
-    det: np.ndarray
+    inverse_norm: np.ndarray
 
 
 @njit(cache=True, parallel=True)
@@ -232,7 +233,7 @@ def renormalisation(pd, n):
     geometry only, so a step that keeps one geometry for its stages (mid-step, sub-cycle)
     computes it once; the stages then sum only the field differences (:func:`gradients`)."""
     inverse = np.zeros((n, 3, 3))
-    det = np.zeros(n)
+    norm = np.zeros(n)
     for i in prange(pd.n_owned):
         m = np.zeros((3, 3))
         for s in range(pd.start[i], pd.start[i + 1]):
@@ -240,7 +241,6 @@ def renormalisation(pd, n):
             # the sign of the entry is not needed
             add_half_moment(m, pd, pd.pair[s])
         d, c00, c01, c02 = _first_cofactors(m)
-        det[i] = d
         if d != 0.0:
             # inverse of m by cofactors
             inverse[i, 0, 0] = c00 / d
@@ -252,7 +252,12 @@ def renormalisation(pd, n):
             inverse[i, 0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) / d
             inverse[i, 1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) / d
             inverse[i, 2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) / d
-    return Renormalisation(inverse, det)
+            f2 = 0.0
+            for r in range(3):
+                for c in range(3):
+                    f2 += inverse[i, r, c] * inverse[i, r, c]
+            norm[i] = np.sqrt(f2)
+    return Renormalisation(inverse, norm)
 
 
 @njit(cache=True, parallel=True)
@@ -260,8 +265,14 @@ def gradients(fields, pd, volume, renorm):
     """Renormalised FVPM gradients of the columns of ``fields`` (N, K): returns (N, K, 3).
 
     renorm: the :class:`Renormalisation` of ``pd``. Falls back to the plain FVPM gradient
-    (1/V_i)·b_i where M_i is near singular (|det M_i| < GRADIENT_DET_TOL·V_i³: too few or
-    coplanar neighbours), with V_i = volume[i] (the stage's volume).
+    (1/V_i)·b_i where M_i is singular or ill-conditioned, V_i‖M_i⁻¹‖_F above
+    GRADIENT_AMPLIFICATION_MAX, with V_i = volume[i] (the stage's volume).
+
+    Why the amplification and not det M_i: the renormalised gradient multiplies whatever part
+    of b_i is not the linear field's by M_i⁻¹. A particle pressed onto a wall at a contact
+    line has det M_i ≈ 4e-5 V_i³ (above any small det threshold) with singular values 0.75,
+    0.60 and 1.5e-4 V_i: its gradients, and with them its viscous stress, came out 10⁴ times
+    too large, and a 40° sessile drop blew up after 0.24 s (docs/method.md §8).
     """
     n, nf = fields.shape
     out = np.zeros((n, nf, 3))
@@ -277,7 +288,8 @@ def gradients(fields, pd, volume, renorm):
                 for r in range(3):
                     b[k, r] += df * pd.delta[p, r]
         v = volume[i]
-        if abs(renorm.det[i]) > GRADIENT_DET_TOL * v * v * v:
+        amplification = v * renorm.inverse_norm[i]
+        if 0.0 < amplification <= GRADIENT_AMPLIFICATION_MAX:
             for k in range(nf):
                 for r in range(3):
                     out[i, k, r] = (inv[i, r, 0] * b[k, 0] + inv[i, r, 1] * b[k, 1]
