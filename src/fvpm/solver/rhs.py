@@ -270,9 +270,10 @@ def gradients(fields, pd, volume, renorm):
 
     Why the amplification and not det M_i: the renormalised gradient multiplies whatever part
     of b_i is not the linear field's by M_i⁻¹. A particle pressed onto a wall at a contact
-    line has det M_i ≈ 4e-5 V_i³ (above any small det threshold) with singular values 0.75,
-    0.60 and 1.5e-4 V_i: its gradients, and with them its viscous stress, came out 10⁴ times
-    too large, and a 40° sessile drop blew up after 0.24 s (docs/method.md §8).
+    line had det M_i = 4.5e-5 V_i³ (above any small det threshold) with singular values 0.75,
+    0.60 and 1.0e-4 V_i (amplification 1.0e4): its gradients, and with them its viscous
+    stress, came out 10² to 10⁴ times too large, and a 40° sessile drop blew up after 0.24 s
+    (docs/method.md §8).
     """
     n, nf = fields.shape
     out = np.zeros((n, nf, 3))
