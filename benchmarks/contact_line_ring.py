@@ -10,7 +10,7 @@ energy (:func:`fvpm.surface_tension.balance_angle`, with the run's liquid–air 
 factors), the surface forces on the ring balls along the wall normal (liquid–air, its
 contact-line part, and wetting parts of the exact gradient, mean per ring ball), and all of
 these again with the ring alone moved to each ``--height`` (the rest of the arrangement
-kept). README, walls section, says what it shows: the ring's height is a lever of several
+kept). docs/walls.md, says what it shows: the ring's height is a lever of several
 degrees per tenth of Δx on the balance.
 
 Run:  python benchmarks/contact_line_ring.py --angle 40 RUN/theta40/checkpoints/*.h5

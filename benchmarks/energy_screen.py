@@ -29,7 +29,7 @@ Candidates (columns):
 * `A`: A_LA alone (numerics.surface_tension_correction = "none");
 * `P`: the projected area Σ_i |E_i| of the exposed vectors (exact on a flat face whatever
   the arrangement; rejected as an energy because it gives the surface layer no cohesion,
-  README, surface-tension section);
+  docs/surface-tension.md);
 * `A/k`: A_LA over the area excess k_flat of the flat (100) face of the simple cubic lattice
   of the checkpoint's r/Δx (:func:`fvpm.surface_tension.flat_face_excess`, from the exact
   geometry of a periodic slab): the constant factor that gives the union's *energy* per

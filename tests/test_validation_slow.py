@@ -214,7 +214,7 @@ def test_sessile_contact_angles_ordered_and_near(sessile_runs):
             assert abs(r["height_error"]) < 0.02 and abs(r["base_radius_error"]) < 0.02
         if r["contact_angle_deg"] == 140:
             # the bias at 140° is Young's balance of the discrete energy, c k cos θ_Y = cos θ
-            # (README, walls section): measured 150.33° against θ_Y = 150.44° (c k = 0.881)
+            # (docs/walls.md): measured 150.33° against θ_Y = 150.44° (c k = 0.881)
             assert abs(r["measured_contact_angle_deg"] - r["young_angle_deg"]) < 1.0
         # the drops are in balance with their discrete energy (the virial of the spreading and
         # stretching modes, fvpm.surface_tension.balance_angle): measured θ_b = 39.60° and
@@ -228,7 +228,7 @@ def test_sessile_40_degrees_with_the_ale_shift_meets_the_targets(tmp_path):
     """With the ALE shift (numerics.ale = 0.1, not the case's default) the 40° drop from the
     hemisphere does not keep its rough, metastable arrangement and meets the issue's targets
     at R/Δx = 6: measured 41.09° (height +1.9 %, base radius −1.1 %, k = 1.022 against 1.056
-    without the shift), in balance with its energy (θ_b = 39.96°). README, walls section."""
+    without the shift), in balance with its energy (θ_b = 39.96°). docs/walls.md."""
     r = run_case("sessile-drop", tmp_path, ["case.contact_angles=[40]",
                                             "numerics.ale=0.1"])["results"]["runs"][0]
     assert abs(r["contact_angle_error_deg"]) < 2.0
