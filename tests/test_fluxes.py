@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from numba import njit
 
+from fvpm.config import NumericsConfig
 from fvpm.fluxes import (
     ausm_up_flux,
     ausm_up_interface,
@@ -28,8 +29,6 @@ from fvpm.fluxes import (
 from fvpm.fluxes.eos import MAX_PRODUCT_POWER, power
 from fvpm.fluxes.riemann import (
     AUSM_BETA,
-    AUSM_KP,
-    AUSM_KU,
     _m4_minus,
     _m4_plus,
     _p5_minus,
@@ -39,12 +38,14 @@ from fvpm.fluxes.riemann import (
 #: water-like parameters of the brief: ρ0, numerical sound speed a, Tait exponent γ
 RHO0, A, GAMMA = 1000.0, 10.0, 7.0
 MACH_INF = 0.1
+#: AUSM+-up's K_p and K_u at their defaults (Liou's recommended values)
+KP, KU = NumericsConfig().pressure_diffusion, NumericsConfig().velocity_diffusion
 
 EOS_CASES = [(1000.0, 10.0, 7.0), (1000.0, 1480.0, 7.0), (1.2, 340.0, 1.4)]
 
 
 def ausm(*args):
-    return ausm_up_flux(*args, MACH_INF)
+    return ausm_up_flux(*args, MACH_INF, KP, KU)
 
 
 FLUXES = {"rusanov": rusanov_flux, "ausm_up": ausm}
@@ -279,7 +280,7 @@ def test_ausm_up_mass_flux_takes_upwind_density():
     """ṁ = a_½ M_½ ρ_upwind: sign(ṁ) = sign(M_½), and ṁ/ρ_up does not depend on which side."""
     for nx, ny, nz, w, left, right in random_states(3000, seed=6, vmax=15.0):
         f = ausm(nx, ny, nz, w, *left, *right)
-        a_half, m_half, *_ = ausm_up_interface(nx, ny, nz, w, *left, *right, MACH_INF)
+        a_half, m_half, *_ = ausm_up_interface(nx, ny, nz, w, *left, *right, MACH_INF, KP, KU)
         rho_up = left[0] if m_half > 0 else right[0]
         assert f[0] == a_half * m_half * rho_up
         assert f[0] * m_half >= 0.0
@@ -333,7 +334,7 @@ def test_ausm_up_diffusion_terms_vanish_without_jumps():
             rho = rng.uniform(900, 1100)
             sides.append((rho, u[0], u[1], u[2], p, tait_sound_speed(rho, RHO0, A, GAMMA)))
         left, right = sides
-        _a, m_half, mach_p, _p_half, p_u = ausm_up_interface(*nv, w, *left, *right, MACH_INF)
+        _a, m_half, mach_p, _p_half, p_u = ausm_up_interface(*nv, w, *left, *right, MACH_INF, KP, KU)
         assert mach_p == 0.0
         assert p_u == 0.0
         up = left if m_half > 0 else right
@@ -353,9 +354,9 @@ def test_ausm_up_low_mach_scaling():
     right = (RHO0, 0.0, 0.0, 0.0, 1.0, A)
     mp = {}
     for minf in (0.01, 0.1):
-        mp[minf] = ausm_up_interface(1.0, 0.0, 0.0, 0.0, *left, *right, minf)[2]
+        mp[minf] = ausm_up_interface(1.0, 0.0, 0.0, 0.0, *left, *right, minf, KP, KU)[2]
         fa = minf * (2 - minf)
-        assert mp[minf] == pytest.approx(-AUSM_KP / fa * 1.0 / (RHO0 * A * A), rel=1e-14)
+        assert mp[minf] == pytest.approx(-KP / fa * 1.0 / (RHO0 * A * A), rel=1e-14)
     # the pressure-driven mass flux grows like 1/M∞ as M∞ → 0: the "-up" low-Mach coupling
     assert mp[0.01] / mp[0.1] == pytest.approx((0.1 * 1.9) / (0.01 * 1.99), rel=1e-14)
     # velocity diffusion in p_½: an infinitesimal normal velocity jump at rest, M∞ controls f_a
@@ -363,16 +364,39 @@ def test_ausm_up_low_mach_scaling():
     for minf in (0.01, 0.1):
         lft = (RHO0, -du, 0.0, 0.0, 0.0, A)
         rgt = (RHO0, du, 0.0, 0.0, 0.0, A)
-        p_u = ausm_up_interface(1.0, 0.0, 0.0, 0.0, *lft, *rgt, minf)[4]
+        p_u = ausm_up_interface(1.0, 0.0, 0.0, 0.0, *lft, *rgt, minf, KP, KU)[4]
         fa = minf * (2 - minf)
         # P⁺(0) P⁻(0) = ¼, ρ_L + ρ_R = 2ρ0: p_u → −K_u ¼ 2ρ0 f_a a (2 du); M = 1e-7 shifts
         # P± by O(M²) and f_a by O(M̄) through M_o: measured relative deviation 1.4e-8
         # (M∞ = 0.1) and 1.5e-10 (M∞ = 0.01), tolerance 1e-6.
-        assert p_u == pytest.approx(-AUSM_KU * 0.25 * 2 * RHO0 * fa * A * 2 * du, rel=1e-6)
+        assert p_u == pytest.approx(-KU * 0.25 * 2 * RHO0 * fa * A * 2 * du, rel=1e-6)
     # supersonic mean Mach: the pressure diffusion switches off (max(1 − σM̄², 0) = 0)
     lft = (RHO0, 15.0, 0.0, 0.0, 0.0, A)
     rgt = (RHO0, 15.0, 0.0, 0.0, 100.0, A)
-    assert ausm_up_interface(1.0, 0.0, 0.0, 0.0, *lft, *rgt, MACH_INF)[2] == 0.0
+    assert ausm_up_interface(1.0, 0.0, 0.0, 0.0, *lft, *rgt, MACH_INF, KP, KU)[2] == 0.0
+
+
+@pytest.mark.parametrize("kp,ku", [(0.0, 0.0), (0.5, 1.0), (1.0, 0.25)])
+def test_ausm_up_diffusion_terms_are_linear_in_their_coefficients(kp, ku):
+    """numerics.pressure_diffusion and velocity_diffusion (K_p, K_u) scale the pressure
+    diffusion M_p and the velocity diffusion p_u linearly and touch nothing else: M_½ − M_p
+    and p_½ − p_u are those of the defaults, M_p and p_u the defaults' times K/K_0 (to
+    round-off: the sums and the differences measured within 1 ulp of their largest operand,
+    tolerance 4 ulp)."""
+    left = (RHO0 * 1.001, 0.3, 0.1, 0.0, 20.0, A * 1.002)
+    right = (RHO0, -0.2, 0.0, 0.1, 0.0, A)
+    nv = (0.6, 0.8, 0.0, 0.05)
+    a0, m0, mp0, ph0, pu0 = ausm_up_interface(*nv, *left, *right, MACH_INF, KP, KU)
+    a1, m1, mp1, ph1, pu1 = ausm_up_interface(*nv, *left, *right, MACH_INF, kp, ku)
+    def ulps(x, y, *operands):
+        return abs(x - y) / np.spacing(max(abs(v) for v in operands))
+
+    assert a1 == a0
+    assert ulps(m1 - mp1, m0 - mp0, m0, mp0, m1, mp1) <= 4.0
+    assert ulps(ph1 - pu1, ph0 - pu0, ph0, pu0, ph1, pu1) <= 4.0
+    assert ulps(mp1, mp0 * kp / KP, mp0) <= 4.0
+    assert ulps(pu1, pu0 * ku / KU, pu0) <= 4.0
+    assert mp0 != 0.0 and pu0 != 0.0
 
 
 # --------------------------------------------------------------------------- 1-D solver
@@ -411,7 +435,7 @@ def _rhs(rho, mx, my, scheme, w, rho0, a, gamma, minf, drho, dmx, dmy):
                                  rr, uxr, uyr, 0.0, pr, cr)
             else:
                 f = ausm_up_flux(nx, 0.0, 0.0, ww, rl, uxl, uyl, 0.0, pl, cl,
-                                 rr, uxr, uyr, 0.0, pr, cr, minf)
+                                 rr, uxr, uyr, 0.0, pr, cr, minf, KP, KU)
             drho[i] -= f[0]
             dmx[i] -= f[1]
             dmy[i] -= f[2]
@@ -624,7 +648,7 @@ def test_ausm_up_explicit_stability_limit(minf):
     so the adaptive Δt is in effect fixed).
     """
     fa = minf * (2.0 - minf)
-    bound = fa / (2.0 * AUSM_KP)
+    bound = fa / (2.0 * KP)
     ncell, x0, sig, eps = 300, 150.0, 12.0, 1e-3
     x = np.arange(ncell) + 0.5
     rho = RHO0 * (1.0 + eps * np.exp(-0.5 * ((x - x0) / sig) ** 2))

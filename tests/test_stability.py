@@ -35,7 +35,8 @@ def _dense_radius(first, second, weights, volume):
 
 
 @pytest.mark.parametrize("minf", [0.05, 0.1, 0.3])
-def test_weights_are_the_mass_flux_of_a_small_density_jump_at_rest(minf):
+@pytest.mark.parametrize("kp", [0.25, 1.0])
+def test_weights_are_the_mass_flux_of_a_small_density_jump_at_rest(minf, kp):
     """ausm_up_flux at rest with ρ_i,j = ρ0(1 ± δ): its mass flux per unit area is k(ρ_i − ρ_j)
     to O(δ) relative (the secant slope against c², the upwind density against the mean);
     measured 5.0e-6 relative at δ = 1e-6 for every M∞, hence 1e-5."""
@@ -43,9 +44,10 @@ def test_weights_are_the_mass_flux_of_a_small_density_jump_at_rest(minf):
     ri, rj = RHO0 * (1.0 + delta), RHO0 * (1.0 - delta)
     ci, cj = tait_sound_speed(ri, RHO0, A, GAMMA), tait_sound_speed(rj, RHO0, A, GAMMA)
     flux = ausm_up_flux(1.0, 0.0, 0.0, 0.0, ri, 0.0, 0.0, 0.0, tait_pressure(ri, RHO0, A, GAMMA),
-                        ci, rj, 0.0, 0.0, 0.0, tait_pressure(rj, RHO0, A, GAMMA), cj, minf)[0]
+                        ci, rj, 0.0, 0.0, 0.0, tait_pressure(rj, RHO0, A, GAMMA), cj, minf, kp,
+                        0.75)[0]
     k = ausm_up_diffusion_weights(np.array([0]), np.array([1]), np.array([1.0]),
-                                  np.array([ci, cj]), minf)[0]
+                                  np.array([ci, cj]), minf, kp)[0]
     assert flux == pytest.approx(k * (ri - rj), rel=1e-5)
 
 
@@ -93,7 +95,7 @@ def test_spectral_radius_of_a_packing(ratio):
     pd = g.pair_data
     rho = RHO0 * (1.0 + 0.03 * np.random.default_rng(1).uniform(-1.0, 1.0, len(radii)))
     k = ausm_up_diffusion_weights(pd.first, pd.second, pd.area,
-                                  sound_speed(rho, RHO0, A, GAMMA), 0.1)
+                                  sound_speed(rho, RHO0, A, GAMMA), 0.1, 0.25)
     lam = diffusion_spectral_radius(pd, k, g.volume)
     exact = _dense_radius(pd.first, pd.second, k, g.volume)
     assert 0.98 * exact <= lam <= exact * (1.0 + 1e-12)
@@ -108,7 +110,7 @@ def test_step_limit_skips_the_iterations_only_where_it_cannot_bind():
     centres, radii = cubic_lattice(5, 1e-4, 1.2, jitter=0.1, seed=2)
     g = compute_geometry(centres, radii)
     pd = g.pair_data
-    k = ausm_up_diffusion_weights(pd.first, pd.second, pd.area, np.full(len(radii), A), 0.1)
+    k = ausm_up_diffusion_weights(pd.first, pd.second, pd.area, np.full(len(radii), A), 0.1, 0.25)
     s = INTEGRATORS["ssp-rk3"]
     full = diffusion_time_step(pd, k, g.volume, s, 0.9)
     assert full == 0.9 * s / diffusion_spectral_radius(pd, k, g.volume)
@@ -144,7 +146,8 @@ def test_time_step_keeps_the_pressure_diffusion_stable():
     ev = model.evaluate(state)
     pd = ev.geometry.pair_data
     k = ausm_up_diffusion_weights(pd.first, pd.second, pd.area, ev.sound_speed,
-                                  config.numerics.mach_cutoff)
+                                  config.numerics.mach_cutoff,
+                                  config.numerics.pressure_diffusion)
     limit = INTEGRATORS[config.numerics.integrator] / _dense_radius(pd.first, pd.second, k,
                                                                      ev.volume)
     dt = model.time_step(state, ev)

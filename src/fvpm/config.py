@@ -71,7 +71,8 @@ class NumericsConfig:
     cfl: acoustic Courant number; viscous_factor, capillary_factor, diffusion_factor: safety
     factors of the viscous, capillary and pressure-diffusion time-step limits
     (docs/method.md §8); ale: strength of the particle-shifting
-    velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff: M_inf of AUSM+-up;
+    velocity added to the fluid velocity (0 = Lagrangian); mach_cutoff, pressure_diffusion,
+    velocity_diffusion: M_inf, K_p and K_u of AUSM+-up (Liou 2006 eq 71, 73, 75);
     surface_tension_correction: the liquid–air surface energy (fvpm.options.SURFACE_ENERGIES);
     wetting_correction: the wetting energy of the walls (fvpm.options.WETTING_ENERGIES);
     geometry_update: when the exact geometry is recomputed (fvpm.options.GEOMETRY_UPDATES);
@@ -91,6 +92,8 @@ class NumericsConfig:
     diffusion_factor: float = 0.9
     ale: float = 0.0
     mach_cutoff: float = 0.1
+    pressure_diffusion: float = 0.25
+    velocity_diffusion: float = 0.75
     surface_tension_correction: str = "paper"
     wetting_correction: str = "none"
     geometry_update: str = "mid-step"
@@ -212,6 +215,13 @@ _RULES = {
                     "0: Lagrangian particles)"),
         "mach_cutoff": Rule(float, lambda v: 0.0 < v <= 1.0, "in (0, 1]", "-",
                             "cut-off Mach number M_inf of AUSM+-up"),
+        "pressure_diffusion": Rule(float, lambda v: 0.0 <= v <= 1.0, "in [0, 1]", "-",
+                                   "K_p of AUSM+-up (Liou 2006 eq 73): the pressure diffusion "
+                                   "of its mass flux, which couples pressure and velocity at "
+                                   "low Mach; the time step resolves it (Liou's value 0.25)"),
+        "velocity_diffusion": Rule(float, lambda v: 0.0 <= v <= 1.0, "in [0, 1]", "-",
+                                   "K_u of AUSM+-up (Liou 2006 eq 75): the velocity diffusion "
+                                   "of its interface pressure (Liou's value 0.75)"),
         "surface_tension_correction": Rule(
             str, *_one_of(SURFACE_ENERGIES), "-",
             "the liquid–air surface energy: 'paper' γ c A with eq 29's factor c = 1 − 1/η², "

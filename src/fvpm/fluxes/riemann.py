@@ -34,10 +34,15 @@ Functions (``@njit(cache=True)``, scalars in, a tuple of 4 floats out, nothing a
 
 - ``physical_flux(nx, ny, nz, w, rho, ux, uy, uz, p)``  → F_phys above.
 - ``rusanov_flux(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR, pR, cR)``
-- ``ausm_up_flux(<same>, mach_inf)``
-- ``ausm_up_interface(<same>, mach_inf)``  the scalar ingredients of AUSM+-up (diagnostics).
-- ``ausm_up_diffusion_weights(first, second, area, sound_speed, mach_inf)`` (numpy, per
+- ``ausm_up_flux(<same>, mach_inf, kp, ku)``
+- ``ausm_up_interface(<same>, mach_inf, kp, ku)``  the scalar ingredients of AUSM+-up
+  (diagnostics).
+- ``ausm_up_diffusion_weights(first, second, area, sound_speed, mach_inf, kp)`` (numpy, per
   pair): AUSM+-up's pressure diffusion as a diffusion of density, for the time step.
+
+K_p and K_u (``kp``, ``ku``) are the pressure- and velocity-diffusion coefficients of
+Liou (2006) eq 73 and 75, 0 ≤ K ≤ 1; Liou recommends K_p = 1/4, K_u = 3/4, the defaults of
+``numerics.pressure_diffusion`` and ``numerics.velocity_diffusion`` (fvpm.config).
 
 Each flux returns (f_mass, f_mx, f_my, f_mz). c is the sound speed of each side, from the EOS
 (``fvpm.fluxes.eos.tait_sound_speed``); it is an argument so that the flux stays EOS-agnostic
@@ -55,17 +60,10 @@ __all__ = [
     "ausm_up_flux",
     "ausm_up_interface",
     "ausm_up_diffusion_weights",
-    "AUSM_KP",
-    "AUSM_KU",
     "AUSM_SIGMA",
     "AUSM_BETA",
 ]
 
-#: Pressure-diffusion coefficient of the mass flux, Liou (2006) eq 73 (0 ≤ Kp ≤ 1; value 0.25
-#: recommended there).
-AUSM_KP = 0.25
-#: Velocity-diffusion coefficient of the pressure flux, Liou (2006) eq 75 (0 ≤ Ku ≤ 1; 0.75).
-AUSM_KU = 0.75
 #: σ of Liou (2006) eq 73: the pressure diffusion is switched off for M̄² ≥ 1/σ (σ = 1).
 AUSM_SIGMA = 1.0
 #: β of the 4th-degree Mach polynomial, Liou (2006) eq 20 / 76 (β = 1/8).
@@ -175,7 +173,7 @@ def _p5_minus(m, alpha):
 
 @njit(cache=True)
 def ausm_up_interface(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR, pR, cR,
-                      mach_inf):
+                      mach_inf, kp, ku):
     """Scalar ingredients of AUSM+-up: (a_½, M_½, M_p, p_½, p_u).
 
     M_p is the pressure-diffusion part of M_½ and p_u the velocity-diffusion part of p_½; the
@@ -194,7 +192,7 @@ def ausm_up_interface(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR
     alpha = 0.1875 * (-4.0 + 5.0 * fa * fa)            # eq 76
     rho_half = 0.5 * (rhoL + rhoR)
     # eq 73: pressure diffusion (the "p" of "-up") in the interface Mach number
-    mach_p = -(AUSM_KP / fa) * max(1.0 - AUSM_SIGMA * mbar2, 0.0) \
+    mach_p = -(kp / fa) * max(1.0 - AUSM_SIGMA * mbar2, 0.0) \
         * (pR - pL) / (rho_half * a_half * a_half)
     m_half = (_m4_plus(mL, AUSM_BETA) + _m4_minus(mR, AUSM_BETA)) + mach_p
     # eq 75: velocity diffusion (the "u") in the interface pressure
@@ -202,14 +200,14 @@ def ausm_up_interface(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR
     p5m = _p5_minus(mR, alpha)
     uLn = nx * uxL + ny * uyL + nz * uzL
     uRn = nx * uxR + ny * uyR + nz * uzR
-    p_u = -AUSM_KU * (p5p * p5m) * (rhoL + rhoR) * (fa * a_half) * (uRn - uLn)
+    p_u = -ku * (p5p * p5m) * (rhoL + rhoR) * (fa * a_half) * (uRn - uLn)
     p_half = (p5p * pL + p5m * pR) + p_u
     return a_half, m_half, mach_p, p_half, p_u
 
 
 @njit(cache=True)
 def ausm_up_flux(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR, pR, cR,
-                 mach_inf):
+                 mach_inf, kp, ku):
     """AUSM+-up flux of Liou (J. Comput. Phys. 214 (2006) 137–170) through a moving face.
 
     All Mach numbers use the velocity relative to the face, v = C·n − w, and one interface sound
@@ -229,9 +227,9 @@ def ausm_up_flux(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR
     with the polynomials M±_(1) = ½(M ± |M|), M±_(2) = ±¼(M ± 1)² (eq 18),
     M±_(4) = M±_(1) for |M| ≥ 1, M±_(2)(1 ∓ 16β M∓_(2)) otherwise (eq 19–20), and
     P±_(5) = M±_(1)/M for |M| ≥ 1, M±_(2)[(±2 − M) ∓ 16α M M∓_(2)] otherwise (eq 24).
-    K_p = 0.25, K_u = 0.75, σ = 1 (Liou's recommended values). (Equation numbers as in Liou
-    2006; they were recalled and cross-checked against the comments of a public implementation,
-    not against the paper's text itself.)
+    K_p = ``kp``, K_u = ``ku`` (by default Liou's recommended 0.25 and 0.75), σ = 1. (Equation
+    numbers as in Liou 2006; they were recalled and cross-checked against the comments of a
+    public implementation, not against the paper's text itself.)
 
     Choices and why:
 
@@ -280,7 +278,7 @@ def ausm_up_flux(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR
       fails even earlier; Rusanov does not fail. Use Rusanov for violent flows.
     """
     a_half, m_half, mach_p, p_half, p_u = ausm_up_interface(
-        nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR, pR, cR, mach_inf)
+        nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR, pR, cR, mach_inf, kp, ku)
     if m_half > 0.0:
         mdot = a_half * m_half * rhoL
         return (mdot,
@@ -294,13 +292,13 @@ def ausm_up_flux(nx, ny, nz, w, rhoL, uxL, uyL, uzL, pL, cL, rhoR, uxR, uyR, uzR
             mdot * uzR + p_half * nz)
 
 
-def ausm_up_diffusion_weights(first, second, area, sound_speed, mach_inf):
+def ausm_up_diffusion_weights(first, second, area, sound_speed, mach_inf, kp):
     """(P,) [m³/s] k_ij: AUSM+-up's pressure diffusion (eq 73) as a diffusion of density,
     ṁ_p,ij ≤ k_ij (ρ_i − ρ_j) for the mass flux from i to j, linearised about the current
     state. The time step must resolve it (fvpm.solver.stability).
 
     first, second, area: (P,) the pairs (i, j) and their interface areas |Δ_ij| [m²];
-    sound_speed: (N,) [m/s] c_i; mach_inf: M∞ of eq 71.
+    sound_speed: (N,) [m/s] c_i; mach_inf: M∞ of eq 71; kp: K_p of eq 73.
 
     The pressure-diffusion part of the mass flux (ausm_up_flux: a_½ M_p ρ_upwind |Δ_ij|) is
 
@@ -316,5 +314,5 @@ def ausm_up_diffusion_weights(first, second, area, sound_speed, mach_inf):
     ci, cj = c[first], c[second]
     mo = min(1.0, float(mach_inf))
     fa = mo * (2.0 - mo)
-    return (AUSM_KP / fa) * np.asarray(area, dtype=float) * np.maximum(ci, cj) ** 2 \
+    return (kp / fa) * np.asarray(area, dtype=float) * np.maximum(ci, cj) ** 2 \
         / (0.5 * (ci + cj))

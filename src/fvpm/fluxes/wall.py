@@ -63,7 +63,7 @@ def wall_force(shares, heights, normals, no_slip, rho, vel, grad, pd, scheme):
     rho (N,) [kg/m³], vel (N, 3) [m/s], grad (N, ≥1, 3) with ∇ρ in column 0 (order 2);
     pd: the pair data (for the neighbour densities); scheme: :class:`fvpm.solver.rhs.Scheme`.
     """
-    order, _limiter, _kappa, flux_kind, mach_cutoff, mu, rho0, a0, gam = scheme
+    order, _limiter, _kappa, flux_kind, mach_cutoff, kp, ku, mu, rho0, a0, gam = scheme
     n, n_walls = shares.shape
     force = np.zeros((n, 3))
     for i in prange(pd.n_owned):
@@ -93,7 +93,7 @@ def wall_force(shares, heights, normals, no_slip, rho, vel, grad, pd, scheme):
                                              r, mx, my, mz, p, c)
             else:
                 _, g0, g1, g2 = ausm_up_flux(-nwx, -nwy, -nwz, 0.0, r, ux, uy, uz, p, c,
-                                             r, mx, my, mz, p, c, mach_cutoff)
+                                             r, mx, my, mz, p, c, mach_cutoff, kp, ku)
             # the wall pressure: the normal part of the outflow momentum flux, F·n = −F·n_w
             pw = -(g0 * nwx + g1 * nwy + g2 * nwz)
             # outflow −(p_w n) s from the particle: a push p_w s n_w away from the wall

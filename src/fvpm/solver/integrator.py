@@ -297,7 +297,7 @@ class Model:
         nm = self.config.numerics
         pd = ev.geometry.pair_data
         k = ausm_up_diffusion_weights(pd.first, pd.second, pd.area, ev.sound_speed,
-                                      nm.mach_cutoff)
+                                      nm.mach_cutoff, nm.pressure_diffusion)
         out = diffusion_time_step(pd, k, ev.volume, INTEGRATORS[nm.integrator],
                                   nm.diffusion_factor, cap)
         self.timings["stability"] = (self.timings.get("stability", 0.0)

@@ -88,14 +88,16 @@ CONSISTENT_AT_WALLS, CONSISTENT_ALWAYS, _ = PRESSURE_CONSISTENCY
 
 class Scheme(NamedTuple):
     """The scalars of the interface flux, passed to the kernels as one tuple: order (1, 2),
-    limiter and flux codes (fvpm.options), κ of the unlimited reconstruction, AUSM+-up
-    M_inf, viscosity μ [Pa s], Tait ρ0 [kg/m³], a [m/s] and exponent."""
+    limiter and flux codes (fvpm.options), κ of the unlimited reconstruction, AUSM+-up's
+    M_inf, K_p and K_u, viscosity μ [Pa s], Tait ρ0 [kg/m³], a [m/s] and exponent."""
 
     order: int
     limiter: int
     kappa: float
     flux: int
     mach_cutoff: float
+    pressure_diffusion: float
+    velocity_diffusion: float
     viscosity: float
     density: float
     sound_speed: float
@@ -126,7 +128,8 @@ class RhsParams:
     def from_config(cls, config, domain, prescribed_velocity=None) -> "RhsParams":
         f, nm = config.fluid, config.numerics
         scheme = Scheme(nm.order, LIMITERS[nm.limiter], nm.kappa, FLUXES[nm.flux],
-                        nm.mach_cutoff, f.viscosity, f.density, f.sound_speed, f.tait_exponent)
+                        nm.mach_cutoff, nm.pressure_diffusion, nm.velocity_diffusion,
+                        f.viscosity, f.density, f.sound_speed, f.tait_exponent)
         consistent = (nm.consistent_pressure == CONSISTENT_ALWAYS
                       or (nm.consistent_pressure == CONSISTENT_AT_WALLS and domain.n_walls > 0))
         return cls(scheme, np.asarray(f.gravity, dtype=np.float64),
@@ -337,7 +340,7 @@ def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
     Returns fm (P,), fmom (P, 3) [already × |Δ|, viscous traction included] and q (P,):
     q = ẋ_j·Γ_ij − ẋ_i·Γ_ji, the contribution of the pair to dV_i/dt (−q to dV_j/dt).
     """
-    order, limiter, kappa, flux_kind, mach_cutoff, mu, rho0, a0, gam = scheme
+    order, limiter, kappa, flux_kind, mach_cutoff, kp, ku, mu, rho0, a0, gam = scheme
     gamma_ij, gamma_ji, delta = pd.gamma_ij, pd.gamma_ji, pd.delta
     n_pairs = pd.first.shape[0]
     fm = np.zeros(n_pairs)
@@ -376,7 +379,7 @@ def pair_fluxes(pd, xdot, rho, vel, grad, scheme):
                                           rr, ur0, ur1, ur2, pr, cr)
         else:
             f0, f1, f2, f3 = ausm_up_flux(nx, ny, nz, w, rl, ul0, ul1, ul2, pl, cl,
-                                          rr, ur0, ur1, ur2, pr, cr, mach_cutoff)
+                                          rr, ur0, ur1, ur2, pr, cr, mach_cutoff, kp, ku)
         fm[p] = area * f0
         fmom[p, 0] = area * f1
         fmom[p, 1] = area * f2
