@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fvpm.cases import run_case
+from fvpm.cases import load_case_config, oscillating_drop, run_case
 
 pytestmark = pytest.mark.slow
 
@@ -124,6 +124,41 @@ def test_oscillating_drop_brackets_rayleigh(oscillating_drop_runs):
     without = [r for r in oscillating_drop_runs if r["correction"] == "none"][0]
     assert 0.0 < with_c["period_error"] < 0.08
     assert -0.08 < without["period_error"] < 0.0
+
+
+def _drop_decay(out, viscosity):
+    """(amplitude lost per period, decay time [s], R²/(5ν) [s] or inf) of the oscillating drop
+    with the case's defaults and the given viscosity [Pa s] (benchmarks/dissipation_scan.py)."""
+    config = load_case_config("oscillating-drop", [f"fluid.viscosity={viscosity!r}"])
+    r = oscillating_drop.run_one(config, out, config.numerics.surface_tension_correction,
+                                 "slow test")["results"]
+    nu = viscosity / config.fluid.density
+    reference = r["radius_m"] ** 2 / (5.0 * nu) if nu > 0.0 else math.inf
+    return 1.0 - math.exp(-r["period_s"] / r["decay_time_s"]), r["decay_time_s"], reference
+
+
+@pytest.mark.xfail(strict=True, reason="inviscid drop at R/Δx = 5 loses 7.8 % of its amplitude "
+                   "per period (20.6 % at R/Δx = 8): the surface energy's corrugation")
+def test_inviscid_drop_damping_target(tmp_path):
+    """Issue target: an inviscid oscillating drop loses less than 5 % of its amplitude per
+    period (at R/Δx = 8; run here at the case's R/Δx = 5, where it is missed too: measured
+    7.8 %, docs/surface-tension.md)."""
+    loss, _, _ = _drop_decay(tmp_path, 0.0)
+    assert loss < 0.05
+
+
+def test_viscous_drop_decay_target_at_the_case_resolution(tmp_path):
+    """Issue target: with the viscosity that makes R²/(5ν) three Rayleigh periods, the fitted
+    decay time within 15 % of R²/(5ν). Met at the case's R/Δx = 5: μ = 8.5 mPa s, measured
+    27.5 ms against 29.4 ms (−6.4 %); missed at R/Δx = 8 (−27.0 %, a 14-minute run:
+    `python benchmarks/dissipation_scan.py --resolution 8 --schemes ausm+up/none/2
+    --viscous`). The inviscid loss is not below 5 % either (the xfail above)."""
+    config = load_case_config("oscillating-drop")
+    radius, period = oscillating_drop.rayleigh_period(oscillating_drop.initial_state(config)[0],
+                                                      config.fluid)
+    nu = radius ** 2 / (5.0 * 3.0 * period)
+    _, tau, reference = _drop_decay(tmp_path, nu * config.fluid.density)
+    assert abs(tau / reference - 1.0) < 0.15
 
 
 @pytest.fixture(scope="module")
