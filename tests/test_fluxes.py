@@ -334,7 +334,8 @@ def test_ausm_up_diffusion_terms_vanish_without_jumps():
             rho = rng.uniform(900, 1100)
             sides.append((rho, u[0], u[1], u[2], p, tait_sound_speed(rho, RHO0, A, GAMMA)))
         left, right = sides
-        _a, m_half, mach_p, _p_half, p_u = ausm_up_interface(*nv, w, *left, *right, MACH_INF, KP, KU)
+        _a, m_half, mach_p, _p_half, p_u = ausm_up_interface(*nv, w, *left, *right, MACH_INF,
+                                                             KP, KU)
         assert mach_p == 0.0
         assert p_u == 0.0
         up = left if m_half > 0 else right
@@ -388,6 +389,7 @@ def test_ausm_up_diffusion_terms_are_linear_in_their_coefficients(kp, ku):
     nv = (0.6, 0.8, 0.0, 0.05)
     a0, m0, mp0, ph0, pu0 = ausm_up_interface(*nv, *left, *right, MACH_INF, KP, KU)
     a1, m1, mp1, ph1, pu1 = ausm_up_interface(*nv, *left, *right, MACH_INF, kp, ku)
+
     def ulps(x, y, *operands):
         return abs(x - y) / np.spacing(max(abs(v) for v in operands))
 
