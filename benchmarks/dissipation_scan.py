@@ -69,8 +69,9 @@ def drop(sets: list[str], out: str, viscosity: float = 0.0) -> dict:
     r = oscillating_drop.run_one(config, out, config.numerics.surface_tension_correction,
                                  "dissipation scan")["results"]
     period, tau = r["period_s"], r["decay_time_s"]
-    loss = 1.0 - math.exp(-period / tau) if tau and tau > 0 else float("nan")
-    return {"period_error": r["period_error"], "tau": tau, "loss": loss,
+    loss = r["amplitude_loss_per_period"]
+    return {"period_error": r["period_error"], "tau": tau,
+            "loss": float("nan") if loss is None else loss,
             "rayleigh_period": period / (1.0 + r["period_error"]), "radius": r["radius_m"]}
 
 

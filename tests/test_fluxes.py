@@ -382,8 +382,8 @@ def test_ausm_up_diffusion_terms_are_linear_in_their_coefficients(kp, ku):
     """numerics.pressure_diffusion and velocity_diffusion (K_p, K_u) scale the pressure
     diffusion M_p and the velocity diffusion p_u linearly and touch nothing else: M_½ − M_p
     and p_½ − p_u are those of the defaults, M_p and p_u the defaults' times K/K_0 (to
-    round-off: the sums and the differences measured within 1 ulp of their largest operand,
-    tolerance 4 ulp)."""
+    round-off: measured at most 2 ulp of the largest operand, for p_u at K_u = 1 against
+    p_u(0.75)·1/0.75; tolerance 4 ulp)."""
     left = (RHO0 * 1.001, 0.3, 0.1, 0.0, 20.0, A * 1.002)
     right = (RHO0, -0.2, 0.0, 0.1, 0.0, A)
     nv = (0.6, 0.8, 0.0, 0.05)

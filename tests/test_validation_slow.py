@@ -134,7 +134,7 @@ def _drop_decay(out, viscosity):
                                  "slow test")["results"]
     nu = viscosity / config.fluid.density
     reference = r["radius_m"] ** 2 / (5.0 * nu) if nu > 0.0 else math.inf
-    return 1.0 - math.exp(-r["period_s"] / r["decay_time_s"]), r["decay_time_s"], reference
+    return r["amplitude_loss_per_period"], r["decay_time_s"], reference
 
 
 @pytest.mark.xfail(strict=True, reason="inviscid drop at R/Δx = 5 loses 7.8 % of its amplitude "

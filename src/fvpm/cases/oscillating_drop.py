@@ -30,6 +30,7 @@ makes R²/(5ν) three periods, the fitted decay time is 6.4 % below R²/(5ν) (3
 "always").
 """
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -127,7 +128,11 @@ def run_one(config, out_dir, correction: str, name: str) -> dict:
         res = {"correction": correction, "particles": len(state.radii), "radius_m": r_eq,
                "radius_final_union_m": r_union,
                "period_s": period, "period_error": period / period_ref - 1.0,
-               "decay_time_s": tau, "deformation_offset_m2": offset,
+               "decay_time_s": tau,
+               # 1 − exp(−T/τ): the amplitude lost per period (0 for the exact inviscid drop)
+               "amplitude_loss_per_period": (1.0 - math.exp(-period / tau)
+                                             if tau and tau > 0.0 else None),
+               "deformation_offset_m2": offset,
                "deformation_amplitude_m2": amplitude,
                "period_zero_crossings_s": crossings,
                "decay_time_peaks_s": measured_decay_time(t, d)}
