@@ -39,7 +39,7 @@ Candidates (columns):
   wetting energy (numerics.wetting_correction = "flat-face") with eq 29's factor.
 
 Run:  python benchmarks/energy_screen.py RUN/checkpoints/checkpoint_*.h5 ... [--step 1e-6]
-      python benchmarks/energy_screen.py --faces 1.2     # k of inclined lattice faces
+      python benchmarks/energy_screen.py --faces 1.2     # k and S of inclined lattice faces
 
 A checkpoint of `sessile-drop` or a drop impact is screened as a drop on the floor, any
 other as a free drop. c is eq 29's factor for the checkpoint's radius with d_ref the initial
@@ -72,10 +72,11 @@ FACES = ((0, 1), (1, 6), (1, 5), (1, 4), (1, 3), (2, 5), (1, 2), (3, 5), (2, 3),
          (4, 5), (1, 1))
 
 
-def face_excess(ratio: float, h: int, l: int) -> float:
+def face_excess(ratio: float, h: int, l: int, dilation: float = 0.0) -> float:
     """k [-] of the (h 0 l) face of the simple cubic lattice (Δx = 1, radius r = ratio): the
     exposed area per unit face area, the face inclined at φ = atan(h/l) from (100) about the
-    y axis ((0 0 1) is :func:`fvpm.surface_tension.flat_face_excess`'s face).
+    y axis ((0 0 1) is :func:`fvpm.surface_tension.flat_face_excess`'s face); with
+    ``dilation`` λ, of the lattice whose every spacing is stretched by 1 + λ (r kept).
 
     The lattice sites p with −D ≤ p·n < 0, n = (h, 0, l)/L, L = √(h² + l²), in coordinates
     (t, y, s) = (p·(l, 0, −h)/L, p_y, p·n): periodic along t with a period of a whole number
@@ -87,7 +88,8 @@ def face_excess(ratio: float, h: int, l: int) -> float:
     normal = np.array([h, 0.0, l]) / L
     along = np.array([l, 0.0, -h]) / L
     depth = 8.0 * ratio + 2.0
-    n_t = max(1, math.ceil(4.0 * ratio / L))          # periods of at least 4 r
+    # periods longer than 4 r, with room for the dilation's −λ of face_stiffness
+    n_t = max(1, math.floor(4.0 * ratio / L) + 1)
     n_y = max(8, math.ceil(4.0 * ratio) + 1)
     span = int(math.ceil(depth + n_t * L)) + 2
     i, k = np.meshgrid(np.arange(-span, span + 1), np.arange(-span, span + 1), indexing="ij")
@@ -97,10 +99,26 @@ def face_excess(ratio: float, h: int, l: int) -> float:
     s, t = s[keep], t[keep]
     y = np.arange(n_y, dtype=np.float64)
     centres = np.column_stack([np.repeat(t, n_y), np.tile(y, len(t)), np.repeat(s, n_y)])
-    g = compute_geometry(centres, np.full(len(centres), float(ratio)),
-                         box=(n_t * L, float(n_y), 0.0))
     top = centres[:, 2] > -0.5 * depth
-    return float(g.exposed_area[top].sum() / (n_t * L * n_y))
+    scale = 1.0 + dilation
+    g = compute_geometry(centres * scale, np.full(len(centres), float(ratio)),
+                         box=(n_t * L * scale, n_y * scale, 0.0))
+    return float(g.exposed_area[top].sum() / (n_t * L * n_y * scale * scale))
+
+
+def face_stiffness(ratio: float, h: int, l: int, step: float = 1e-5) -> float:
+    """S [-] of the (h 0 l) face (:func:`face_excess`): its dilation stiffness, the limit of a
+    drop's S (:func:`fvpm.surface_tension.dilation_stiffness`) for R → ∞ on that face.
+
+    Under x → (1 + λ) x a face of smooth area a_s carries the union area k(λ) (1 + λ)² a_s and
+    takes the volume (d/dλ) V = 3V of a smooth shape (R → ∞: the overhang of the union over
+    the centres does not count), so (R/2)(dA/dλ)/(dV/dλ) → k + ½ dk/dλ; dk/dλ by central
+    differences of ``step`` (k is exact to round-off, so the difference is good to about
+    1e-13/step).
+    """
+    up = face_excess(ratio, h, l, step)
+    down = face_excess(ratio, h, l, -step)
+    return face_excess(ratio, h, l) + 0.25 * (up - down) / step
 
 
 def _rates_fd(x, r, modes, step, walls):
@@ -169,15 +187,17 @@ def main(argv=None):
                    help="step of the central differences, relative to the scaling (default "
                         "1e-6)")
     p.add_argument("--faces", type=float, metavar="RATIO",
-                   help="print k of the (h 0 l) faces of the simple cubic lattice at "
+                   help="print k and S of the (h 0 l) faces of the simple cubic lattice at "
                         "r/Δx = RATIO (FACES), then the checkpoints' table")
     args = p.parse_args(argv)
     if args.faces is not None:
         print(f"(h 0 l) faces of the simple cubic lattice at r/Δx = {args.faces:g}: "
-              "inclination φ from (100) [deg], area excess k")
+              "inclination φ from (100) [deg], area excess k, dilation stiffness S "
+              f"(eq 29's factor: 1/c = {1.0 / (1.0 - 0.25 / args.faces ** 2):.4f})")
         for h, l in FACES:
             print(f"  ({h} 0 {l})  φ = {math.degrees(math.atan2(h, l)):5.2f}  "
-                  f"k = {face_excess(args.faces, h, l):.4f}")
+                  f"k = {face_excess(args.faces, h, l):.4f}  "
+                  f"S = {face_stiffness(args.faces, h, l):.4f}")
     if not args.checkpoints:
         return
     wall, free = [], []

@@ -244,6 +244,33 @@ def test_energy_screen_face_excess_symmetry():
     assert screen.face_excess(1.2, 1, 2) > flat_face_excess(1.2) + 0.1
 
 
+def test_energy_screen_face_stiffness_against_quadrature():
+    """S = k + ½ dk/dλ of the (100) face (benchmarks/energy_screen.py's face_stiffness, from
+    the exact geometry of dilated slabs) against the same derivative of the quadrature of
+    test_flat_face_excess_against_quadrature: dilating the lattice by 1 + λ makes the Voronoi
+    column's half-width a = (1 + λ)/2 and the face area (1 + λ)², the radius staying r."""
+    spec = importlib.util.spec_from_file_location(
+        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
+    screen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(screen)
+    nodes, weights = np.polynomial.legendre.leggauss(40)
+
+    def excess(ratio, scale):
+        a = 0.5 * scale
+        x = a * nodes
+        area = 2.0 * ratio * a * np.sum(weights * np.arcsin(a / np.sqrt(ratio ** 2 - x * x)))
+        return area / scale ** 2
+
+    step = 1e-5
+    for ratio in (0.9, 1.2, 1.5):
+        reference = excess(ratio, 1.0) + 0.25 * (excess(ratio, 1.0 + step)
+                                                 - excess(ratio, 1.0 - step)) / step
+        # measured: 3e-11 to 2.2e-10 relative (both central differences' round-off, about
+        # 1e-15/step); the stretch roughens the face: S = 1.143 against k = 1.066 at 1.2
+        assert screen.face_stiffness(ratio, 0, 1) == pytest.approx(reference, rel=2e-9)
+    assert screen.face_stiffness(1.2, 0, 1) > flat_face_excess(1.2) + 0.05
+
+
 def _contact_line_ring():
     spec = importlib.util.spec_from_file_location(
         "contact_line_ring", Path(__file__).parents[1] / "benchmarks" / "contact_line_ring.py")
