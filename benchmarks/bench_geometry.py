@@ -25,8 +25,14 @@ overlapping pair, the boundary vectors and the exposed vectors.  The ratio is th
 indication of cost, not a like-for-like comparison.  Timings depend on the machine, its load
 and the thread counts: compare numbers only within one run of this script.
 
+With ``--arcs`` each row also gives the size of the arrangement the kernel builds on a sphere:
+the mean number of cap circles and of arcs (the crossing events along the circles) on the
+ARC_SAMPLE spheres nearest the lattice's centre (:func:`fvpm.geometry.sphere_partition`), and
+the geometry's time per arc. The arcs grow about as (r/Δx)⁶ (the circles as (r/Δx)³, their
+crossings as the square of that).
+
 Run:  python benchmarks/bench_geometry.py [--sizes 10 20 40] [--ratios 1.0 1.2] [--repeat 3]
-                                          [--threads N] [--no-voronota] [--quick]
+                                          [--threads N] [--no-voronota] [--quick] [--arcs]
 """
 
 import argparse
@@ -39,12 +45,14 @@ import numba
 import numpy as np
 
 from fvpm.geometry import compute_geometry
+from fvpm.geometry.partition import sphere_partition
 from fvpm.particles import cubic_lattice
 
 JITTER = 0.1          # uniform jitter amplitude, in units of the lattice spacing
 SEED = 20240601       # fixed seed of the jitter
 SPACING = 1.0
 TIMING_KEYS = ("sort", "neighbours", "geometry", "assembly")
+ARC_SAMPLE = 8        # spheres sampled by --arcs
 
 
 def parse_args(argv=None):
@@ -57,6 +65,8 @@ def parse_args(argv=None):
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: numba's)")
     p.add_argument("--no-voronota", action="store_true", help="do not time Voronota-LT")
     p.add_argument("--quick", action="store_true", help="sizes 10 20 only, repeat 1")
+    p.add_argument("--arcs", action="store_true",
+                   help="also the circles and arcs per sphere and the time per arc")
     args = p.parse_args(argv)
     if args.quick:
         args.sizes, args.repeat = [10, 20], 1
@@ -134,7 +144,15 @@ def time_voronota(voronotalt, centres, radii, repeat):
     return best
 
 
-def bench_row(kind, n, ratio, repeat, voronotalt):
+def arrangement_size(centres, radii):
+    """Mean (circles, arcs) per sphere over the ARC_SAMPLE spheres nearest the centroid."""
+    middle = np.argsort(np.linalg.norm(centres - centres.mean(axis=0), axis=1))[:ARC_SAMPLE]
+    parts = [sphere_partition(int(i), centres, radii) for i in middle]
+    return (float(np.mean([len(p.circles) for p in parts])),
+            float(np.mean([len(p.arcs) for p in parts])))
+
+
+def bench_row(kind, n, ratio, repeat, voronotalt, arcs=False):
     centres = lattice(n, kind == "jittered")
     radii = np.full(len(centres), ratio * SPACING)
     parts, mean_nb = time_fvpm(centres, radii, repeat)
@@ -149,6 +167,11 @@ def bench_row(kind, n, ratio, repeat, voronotalt):
     if voronotalt is not None:
         row["voronota"] = time_voronota(voronotalt, centres, radii, repeat) * us
         row["ratio_fv"] = row["total"] / row["voronota"]
+    if arcs:
+        row["circles"], row["arcs"] = arrangement_size(centres, radii)
+        # the sampled spheres are interior ones: the time per arc of an interior sphere,
+        # overestimated where the block's surface spheres (fewer arcs) weigh much
+        row["ns_arc"] = 1e3 * row["geometry"] / row["arcs"]
     return row
 
 
@@ -157,12 +180,14 @@ COLUMNS = [  # (header, key, format)
     ("N", "N", "{}"), ("mean nb", "mean_nb", "{:.2f}"), ("total", "total", "{:.2f}"),
     ("sort+nb", "search", "{:.2f}"), ("geometry", "geometry", "{:.2f}"),
     ("assembly", "assembly", "{:.2f}"), ("voronota", "voronota", "{:.2f}"),
-    ("fvpm/vor", "ratio_fv", "{:.2f}"),
+    ("fvpm/vor", "ratio_fv", "{:.2f}"), ("circles", "circles", "{:.1f}"),
+    ("arcs", "arcs", "{:.0f}"), ("ns/arc", "ns_arc", "{:.1f}"),
 ]
 
 
 def format_table(rows, with_voronota):
-    cols = [c for c in COLUMNS if with_voronota or c[1] not in ("voronota", "ratio_fv")]
+    cols = [c for c in COLUMNS if (with_voronota or c[1] not in ("voronota", "ratio_fv"))
+            and c[1] in rows[0]]
     cells = [[fmt.format(r[key]) for _, key, fmt in cols] for r in rows]
     widths = [max(len(h), *(len(c[i]) for c in cells)) for i, (h, _, _) in enumerate(cols)]
     left = {"kind"}
@@ -228,7 +253,7 @@ def main(argv=None):
                 print(f"  {kind:8s} n={n:3d} r/dx={ratio:.2f} ...", end="", file=sys.stderr,
                       flush=True)
                 t0 = time.perf_counter()
-                rows.append(bench_row(kind, n, ratio, args.repeat, voronotalt))
+                rows.append(bench_row(kind, n, ratio, args.repeat, voronotalt, args.arcs))
                 print(f" {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
     print(header(args, voronotalt, (load_start, load_average())))
     print()

@@ -121,6 +121,28 @@ def face_stiffness(ratio: float, h: int, l: int, step: float = 1e-5) -> float:
     return face_excess(ratio, h, l) + 0.25 * (up - down) / step
 
 
+def lateral_stiffness(ratio: float, step: float = 1e-3, axis: int = 0) -> float:
+    """K [-]: d²A/dδ² of the union's area A as one top-layer ball of the (100) face of the
+    simple cubic lattice (Δx = 1, r = ratio) moves by δ along the face (along x, or y for
+    ``axis`` 1), by central differences of ``step`` (A(−δ) = A(δ) by symmetry). The smooth surface the balls represent
+    keeps its area: K is the corrugation that a surface ball sliding along the surface feels,
+    γK δ²/2 of surface energy (a slab of 8 layers, periodic along the face). The step's
+    truncation error is about 1e-4 of K (1.1e-4 at r/Δx = 1.2).
+    """
+    n = max(8, math.floor(4.0 * ratio) + 1)
+    grid = np.arange(n, dtype=np.float64)
+    x, y, z = np.meshgrid(grid, grid, np.arange(8, dtype=np.float64), indexing="ij")
+    centres = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    moved = int(np.flatnonzero(centres[:, 2] == 7.0)[0])
+    radii = np.full(len(centres), float(ratio))
+    areas = []
+    for d in (step, 0.0, -step):
+        c = centres.copy()
+        c[moved, axis] += d
+        areas.append(compute_geometry(c, radii, box=(n, n, 0.0)).exposed_area.sum())
+    return float((areas[0] - 2.0 * areas[1] + areas[2]) / step ** 2)
+
+
 def _rates_fd(x, r, modes, step, walls):
     """{name: [dF/ds for each mode]} of the CANDIDATES and of the volume 'V' by central
     differences of x + s·mode."""
@@ -198,6 +220,8 @@ def main(argv=None):
             print(f"  ({h} 0 {l})  φ = {math.degrees(math.atan2(h, l)):5.2f}  "
                   f"k = {face_excess(args.faces, h, l):.4f}  "
                   f"S = {face_stiffness(args.faces, h, l):.4f}")
+        print("lateral stiffness of one top ball of the (0 0 1) face (smooth surface: 0): "
+              f"K = {lateral_stiffness(args.faces):.4f}")
     if not args.checkpoints:
         return
     wall, free = [], []

@@ -271,6 +271,24 @@ def test_energy_screen_face_stiffness_against_quadrature():
     assert screen.face_stiffness(1.2, 0, 1) > flat_face_excess(1.2) + 0.05
 
 
+
+def test_energy_screen_lateral_stiffness_symmetry():
+    """The corrugation K of benchmarks/energy_screen.py's lateral_stiffness: a top ball of the
+    (100) face moved along x and along y (a symmetry of the lattice, different geometries)
+    feels the same K, and a doubled step changes it only by its truncation error."""
+    spec = importlib.util.spec_from_file_location(
+        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
+    screen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(screen)
+    for ratio in (1.2, 1.5):
+        k = screen.lateral_stiffness(ratio)
+        # measured: 0 and 1.5e-7 relative (round-off of the areas over step², 1e-13/1e-6)
+        assert screen.lateral_stiffness(ratio, axis=1) == pytest.approx(k, rel=1e-6)
+        # measured: 3.3e-4 and 2.9e-4 relative (the O(step²) truncation, three times that at
+        # step 1e-3); K = 0.330 and 0.184 (benchmarks/README.md), the smooth surface's 0
+        assert screen.lateral_stiffness(ratio, step=2e-3) == pytest.approx(k, rel=1e-3)
+        assert k > 0.1
+
 def _contact_line_ring():
     spec = importlib.util.spec_from_file_location(
         "contact_line_ring", Path(__file__).parents[1] / "benchmarks" / "contact_line_ring.py")
