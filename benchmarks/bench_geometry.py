@@ -27,8 +27,8 @@ and the thread counts: compare numbers only within one run of this script.
 
 With ``--arcs`` each row also gives the size of the arrangement the kernel builds on a sphere:
 the mean number of cap circles and of arcs (the crossing events along the circles) on the
-ARC_SAMPLE spheres nearest the lattice's centre (:func:`fvpm.geometry.sphere_partition`), and
-the geometry's time per arc. The arcs grow about as (r/Δx)⁶ (the circles as (r/Δx)³, their
+ARC_SAMPLE spheres nearest the lattice's centre (:func:`fvpm.geometry.partition.sphere_partition`),
+and the geometry's time per arc. The arcs grow about as (r/Δx)⁶ (the circles as (r/Δx)³, their
 crossings as the square of that).
 
 Run:  python benchmarks/bench_geometry.py [--sizes 10 20 40] [--ratios 1.0 1.2] [--repeat 3]

@@ -124,10 +124,10 @@ def face_stiffness(ratio: float, h: int, l: int, step: float = 1e-5) -> float:
 def lateral_stiffness(ratio: float, step: float = 1e-3, axis: int = 0) -> float:
     """K [-]: d²A/dδ² of the union's area A as one top-layer ball of the (100) face of the
     simple cubic lattice (Δx = 1, r = ratio) moves by δ along the face (along x, or y for
-    ``axis`` 1), by central differences of ``step`` (A(−δ) = A(δ) by symmetry). The smooth surface the balls represent
-    keeps its area: K is the corrugation that a surface ball sliding along the surface feels,
-    γK δ²/2 of surface energy (a slab of 8 layers, periodic along the face). The step's
-    truncation error is about 1e-4 of K (1.1e-4 at r/Δx = 1.2).
+    ``axis`` 1), by central differences of ``step`` (A(−δ) = A(δ) by symmetry). The smooth
+    surface the balls represent keeps its area: K is the corrugation that a surface ball
+    sliding along the surface feels, γK δ²/2 of surface energy (a slab of 8 layers, periodic
+    along the face). The step's truncation error is about 1e-4 of K (1.1e-4 at r/Δx = 1.2).
     """
     n = max(8, math.floor(4.0 * ratio) + 1)
     grid = np.arange(n, dtype=np.float64)

@@ -189,16 +189,33 @@ def test_cap_angle_from_volume_inverts_the_cap(deg):
     assert cap_angle_from_volume(volume, a) == pytest.approx(th, abs=1e-12)
 
 
+def _benchmark(name):
+    """The module benchmarks/NAME.py (the benchmarks are scripts, not a package)."""
+    spec = importlib.util.spec_from_file_location(
+        name, Path(__file__).parents[1] / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _column_excess(ratio, scale=1.0):
+    """k of the (100) face of the simple cubic lattice of spacing ``scale`` with balls of radius
+    ``ratio``, by quadrature over the top ball's Voronoi column (see
+    test_flat_face_excess_against_quadrature)."""
+    nodes, weights = np.polynomial.legendre.leggauss(40)
+    a = 0.5 * scale
+    x = a * nodes
+    area = 2.0 * ratio * a * np.sum(weights * np.arcsin(a / np.sqrt(ratio ** 2 - x * x)))
+    return area / scale ** 2
+
+
 def test_energy_screen_on_a_sessile_checkpoint(tmp_path):
     """benchmarks/energy_screen.py's finite-difference rates give the exact balance: on a saved
     sessile state its `A` column (rates of Σ A_i by central differences) equals the balance
     angle from the exact rates with c = 1, and its `cA` column is that exact balance."""
     run_case("sessile-drop", tmp_path, ["case.resolution=3", "case.contact_angles=[60]",
                                         "run.t_end=2e-4"])
-    spec = importlib.util.spec_from_file_location(
-        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
-    screen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(screen)
+    screen = _benchmark("energy_screen")
     cp = read_checkpoint(latest_checkpoint(tmp_path))
     x, r = cp.arrays["positions"], cp.arrays["radii"]
     macro, row = screen.wall_row(x, r, 1.0, 1e-6)
@@ -215,11 +232,8 @@ def test_flat_face_excess_against_quadrature():
     Voronoi column |x|, |y| < a (equal balls: the radical planes are the mid-planes), and for
     r > √3 a that part of its sphere is the graph over the square, A = ∫∫ r/√(r² − ρ²) dA
     = 2 r ∫_{−a}^{a} asin(a/√(r² − x²)) dx, a smooth integrand (Gauss–Legendre, 40 nodes)."""
-    nodes, weights = np.polynomial.legendre.leggauss(40)
-    a = 0.5
     for ratio in (0.9, 1.2, 1.5, 2.0):
-        x = a * nodes
-        reference = 2.0 * ratio * a * np.sum(weights * np.arcsin(a / np.sqrt(ratio ** 2 - x * x)))
+        reference = _column_excess(ratio)
         # measured: 4.4e-16 to 3.8e-15 relative (round-off of the geometry and the sum)
         assert abs(flat_face_excess(ratio) / reference - 1.0) < 1e-13
 
@@ -229,10 +243,7 @@ def test_energy_screen_face_excess_symmetry():
     relations of the lattice: (0 0 1) is the (100) face of flat_face_excess, built as a
     different slab; and (h 0 l) and (l 0 h) are the same face turned by 90° about y (a
     symmetry of the cubic lattice), built as different slabs."""
-    spec = importlib.util.spec_from_file_location(
-        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
-    screen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(screen)
+    screen = _benchmark("energy_screen")
     for ratio in (0.9, 1.2):
         # measured: 1.3e-15 and 3e-16 relative (round-off of the geometry and the sums)
         assert screen.face_excess(ratio, 0, 1) == pytest.approx(flat_face_excess(ratio),
@@ -249,37 +260,22 @@ def test_energy_screen_face_stiffness_against_quadrature():
     the exact geometry of dilated slabs) against the same derivative of the quadrature of
     test_flat_face_excess_against_quadrature: dilating the lattice by 1 + λ makes the Voronoi
     column's half-width a = (1 + λ)/2 and the face area (1 + λ)², the radius staying r."""
-    spec = importlib.util.spec_from_file_location(
-        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
-    screen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(screen)
-    nodes, weights = np.polynomial.legendre.leggauss(40)
-
-    def excess(ratio, scale):
-        a = 0.5 * scale
-        x = a * nodes
-        area = 2.0 * ratio * a * np.sum(weights * np.arcsin(a / np.sqrt(ratio ** 2 - x * x)))
-        return area / scale ** 2
-
+    screen = _benchmark("energy_screen")
     step = 1e-5
     for ratio in (0.9, 1.2, 1.5):
-        reference = excess(ratio, 1.0) + 0.25 * (excess(ratio, 1.0 + step)
-                                                 - excess(ratio, 1.0 - step)) / step
+        reference = _column_excess(ratio) + 0.25 * (_column_excess(ratio, 1.0 + step)
+                                                    - _column_excess(ratio, 1.0 - step)) / step
         # measured: 3e-11 to 2.2e-10 relative (both central differences' round-off, about
         # 1e-15/step); the stretch roughens the face: S = 1.143 against k = 1.066 at 1.2
         assert screen.face_stiffness(ratio, 0, 1) == pytest.approx(reference, rel=2e-9)
     assert screen.face_stiffness(1.2, 0, 1) > flat_face_excess(1.2) + 0.05
 
 
-
 def test_energy_screen_lateral_stiffness_symmetry():
     """The corrugation K of benchmarks/energy_screen.py's lateral_stiffness: a top ball of the
     (100) face moved along x and along y (a symmetry of the lattice, different geometries)
     feels the same K, and a doubled step changes it only by its truncation error."""
-    spec = importlib.util.spec_from_file_location(
-        "energy_screen", Path(__file__).parents[1] / "benchmarks" / "energy_screen.py")
-    screen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(screen)
+    screen = _benchmark("energy_screen")
     for ratio in (1.2, 1.5):
         k = screen.lateral_stiffness(ratio)
         # measured: 0 and 1.5e-7 relative (round-off of the areas over step², 1e-13/1e-6)
@@ -289,12 +285,7 @@ def test_energy_screen_lateral_stiffness_symmetry():
         assert screen.lateral_stiffness(ratio, step=2e-3) == pytest.approx(k, rel=1e-3)
         assert k > 0.1
 
-def _contact_line_ring():
-    spec = importlib.util.spec_from_file_location(
-        "contact_line_ring", Path(__file__).parents[1] / "benchmarks" / "contact_line_ring.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+
 
 
 def test_contact_line_ring_forces_on_one_ball():
@@ -302,7 +293,7 @@ def test_contact_line_ring_forces_on_one_ball():
     ball at height h above the floor: A_LA = 2πr(r + h), A_LS = π(r² − h²), so the liquid–air
     force is −2πγ c r, all of it from the contact line (no neighbour), and the wetting force
     γ cos θ ∂A_LS/∂z = −2πγ h cos θ."""
-    ring = _contact_line_ring()
+    ring = _benchmark("contact_line_ring")
     r, h, gamma, c, angle = 1.2, 0.45, 0.072, 0.826, math.radians(40.0)
     g = compute_geometry(np.array([[0.3, -0.2, h]]), np.array([r]), walls=ring.FLOOR)
     liquid_air, contact_line, wetting = ring.ring_forces(g, np.array([True]), c, gamma, angle)
@@ -318,7 +309,7 @@ def test_contact_line_ring_mask():
     centre from the wetted balls' axis: here the axis is x = y = 0 (a symmetric set), the
     largest wetted distance 3.5, so the wetted balls at 3 and 3.5 are the ring and the dry
     ball at 4 is not."""
-    ring = _contact_line_ring()
+    ring = _benchmark("contact_line_ring")
     d = np.array([0.0, 1.0, 2.0, 3.0, 3.5, 4.0])
     x = np.concatenate([np.column_stack([d, np.zeros(6), np.full(6, 0.5)]),
                         np.column_stack([-d, np.zeros(6), np.full(6, 0.5)])])
