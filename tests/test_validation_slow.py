@@ -126,10 +126,12 @@ def test_oscillating_drop_brackets_rayleigh(oscillating_drop_runs):
     assert -0.08 < without["period_error"] < 0.0
 
 
-def _drop_decay(out, viscosity):
+def _drop_decay(out, viscosity, settings=()):
     """(amplitude lost per period, decay time [s], R²/(5ν) [s] or inf) of the oscillating drop
-    with the case's defaults and the given viscosity [Pa s] (benchmarks/dissipation_scan.py)."""
-    config = load_case_config("oscillating-drop", [f"fluid.viscosity={viscosity!r}"])
+    with the case's defaults, the given viscosity [Pa s] and ``settings`` (KEY=VALUE strings;
+    benchmarks/dissipation_scan.py)."""
+    config = load_case_config("oscillating-drop",
+                              [f"fluid.viscosity={viscosity!r}", *settings])
     r = oscillating_drop.run_one(config, out, config.numerics.surface_tension_correction,
                                  "slow test")["results"]
     nu = viscosity / config.fluid.density
@@ -146,6 +148,20 @@ def test_inviscid_drop_damping_target(tmp_path):
     loss, _, _ = _drop_decay(tmp_path, 0.0)
     assert loss < 0.05
 
+
+
+def test_inviscid_drop_damping_target_in_the_linear_regime_at_kernel_ratio_1_5(tmp_path):
+    """Issue target (an inviscid drop loses less than 5 % of its amplitude per period) where
+    it is met: at r/Δx = 1.5 with the consistent pressure force, at half the case's amplitude
+    (the poles move by about 6.6 % of R instead of 13 %: the linear regime of Rayleigh's
+    theory, whose period and decay rate are the references). Measured at the case's R/Δx = 5:
+    0.2 % per period (decay time 6.5 s; 4.3 % at the case's amplitude); at R/Δx = 8 4.7 %,
+    period +0.69 % (a 38-minute run, docs/surface-tension.md). At the defaults the loss is
+    5.8 % at half the amplitude."""
+    loss, _, _ = _drop_decay(tmp_path, 0.0, ["case.kernel_ratio=1.5",
+                                             "numerics.consistent_pressure=always",
+                                             "case.velocity=0.025"])
+    assert loss < 0.05
 
 def test_viscous_drop_decay_target_at_the_case_resolution(tmp_path):
     """Issue target: with the viscosity that makes R²/(5ν) three Rayleigh periods, the fitted
