@@ -149,12 +149,11 @@ def test_inviscid_drop_damping_target(tmp_path):
     assert loss < 0.05
 
 
-
 def test_inviscid_drop_damping_target_in_the_linear_regime_at_kernel_ratio_1_5(tmp_path):
     """Issue target (an inviscid drop loses less than 5 % of its amplitude per period) where
     it is met: at r/Δx = 1.5 with the consistent pressure force, at half the case's amplitude
-    (the poles move by about 6.6 % of R instead of 13 %: the linear regime of Rayleigh's
-    theory, whose period and decay rate are the references). Measured at the case's R/Δx = 5:
+    (the poles move by about 6.6 % of R instead of 13 %: nearer the linear regime of
+    Rayleigh's theory, whose period and decay rate are the references). Measured at the case's R/Δx = 5:
     0.2 % per period (decay time 6.5 s; 4.3 % at the case's amplitude); at R/Δx = 8 4.7 %,
     period +0.69 % (a 38-minute run, docs/surface-tension.md). At the defaults the loss is
     5.8 % at half the amplitude."""
@@ -162,6 +161,7 @@ def test_inviscid_drop_damping_target_in_the_linear_regime_at_kernel_ratio_1_5(t
                                              "numerics.consistent_pressure=always",
                                              "case.velocity=0.025"])
     assert loss < 0.05
+
 
 def test_viscous_drop_decay_target_at_the_case_resolution(tmp_path):
     """Issue target: with the viscosity that makes R²/(5ν) three Rayleigh periods, the fitted
