@@ -18,11 +18,13 @@ from fvpm.fluxes import (
     ausm_up_flux,
     ausm_up_interface,
     density,
+    elastic_energy,
     physical_flux,
     pressure,
     rusanov_flux,
     sound_speed,
     tait_density,
+    tait_elastic_energy,
     tait_pressure,
     tait_sound_speed,
 )
@@ -111,6 +113,42 @@ def test_eos_sound_speed_is_sqrt_dp_drho(rho0, a, gamma):
     # h = 4e-3 ρ to 2e-3 ρ), for γ = 1.4 rounding (4e-13). 1e-10 leaves 60x.
     assert max(errs) < 1e-10
     # a wrong exponent (e.g. γ/2 instead of (γ−1)/2) would be off by O(1): the test is sharp.
+
+
+@pytest.mark.parametrize("rho0,a,gamma", EOS_CASES)
+def test_elastic_energy_against_extended_precision(rho0, a, gamma):
+    """e(ρ) = a²/γ [(x^(γ−1) − 1)/(γ − 1) + 1/x − 1] evaluated in 50-digit arithmetic
+    (mpmath) from the very double ρ, and de/dρ = p/ρ² by central differences."""
+    mpmath = pytest.importorskip("mpmath")
+    mpmath.mp.dps = 50
+    rho = np.concatenate([np.linspace(0.5, 2.0, 301), 1.0 + np.geomspace(1e-6, 1e-2, 9),
+                          1.0 - np.geomspace(1e-6, 1e-2, 9)]) * rho0
+    worst = 0.0
+    for r in rho:
+        x = mpmath.mpf(float(r)) / mpmath.mpf(rho0)
+        exact = mpmath.mpf(a) ** 2 / gamma * ((x ** (gamma - 1) - 1) / (gamma - 1) + 1 / x - 1)
+        got = tait_elastic_energy(r, rho0, a, gamma)
+        assert got >= 0.0
+        if exact == 0:
+            assert got == 0.0
+            continue
+        # the conditioning of e ∝ δ² in ρ = ρ0(1 + δ): a relative error of about 2ε/|δ|
+        # from the rounding of δ itself (measured 5e-11 at δ = 1e-6, 1e-13 at 1e-3)
+        delta = abs(float(r) / rho0 - 1.0)
+        worst = max(worst, float(abs(got / exact - 1)) * delta)
+    # measured max of relative error × |δ|: 7.3e-16 to 8.8e-16 (4ε); x^(γ−1) − 1 without
+    # expm1/log1p would give ~ε/δ² relative, i.e. 1e-10 here at δ = 1e-6: 4e-15 keeps 4.5x
+    assert worst < 4e-15
+    assert tait_elastic_energy(rho0, rho0, a, gamma) == 0.0
+    for r in (0.8 * rho0, 1.01 * rho0, 1.5 * rho0):
+        h = 1e-5 * r
+        rate = (tait_elastic_energy(r + h, rho0, a, gamma)
+                - tait_elastic_energy(r - h, rho0, a, gamma)) / (2 * h)
+        # O(h²) truncation: measured ≤ 6.0e-9 relative (3.6e-7 at h = 1e-4 ρ); a wrong
+        # exponent is off by O(1)
+        assert rate == pytest.approx(tait_pressure(r, rho0, a, gamma) / r ** 2, rel=1e-7)
+    assert np.array_equal(elastic_energy(rho, rho0, a, gamma),
+                          [tait_elastic_energy(r, rho0, a, gamma) for r in rho])
 
 
 def test_eos_domain_edge_is_nan_not_clamped():

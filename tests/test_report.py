@@ -12,19 +12,27 @@ from fvpm.output.run_output import DIAGNOSTICS_COLUMNS
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
-def fake_run(folder, gamma=0.0, status="completed", rows=4):
-    """A run folder as a run leaves it: diagnostics rows, two snapshots, a summary."""
+ENERGIES = ("surface_energy", "elastic_energy", "potential_energy", "mechanical_energy")
+
+
+def fake_run(folder, gamma=0.0, status="completed", rows=4, energies=True):
+    """A run folder as a run leaves it: diagnostics rows, two snapshots, a summary
+    (``energies=False``: the diagnostics of a run before the energy columns)."""
     inputs = {"case": {"name": "fake"}, "fluid": {"surface_tension": gamma,
                                                   "gravity": [0.0, 0.0, -9.81]},
               "run": {"t_end": 1e-3}}
     rng = np.random.default_rng(0)
     pos = rng.uniform(-1e-3, 1e-3, (50, 3))
-    with RunOutput(folder, "fake", inputs, extra_columns=("volume_eq4",)) as out:
+    extra = ("volume_eq4",) + (ENERGIES if energies else ())
+    with RunOutput(folder, "fake", inputs, extra_columns=extra) as out:
         for k in range(rows):
             t = 1e-3 * k / max(rows - 1, 1)
             row = {c: 1.0 for c in DIAGNOSTICS_COLUMNS}
             row.update(t=t, step=k, dt=1e-4 * (1 + k), momentum_x=0.0, momentum_y=0.0,
                        momentum_z=-9.81 * t, volume_eq4=1.0, kinetic_energy=0.5 * k)
+            if energies:
+                row.update(surface_energy=2.0 - 0.4 * k, elastic_energy=0.0,
+                           potential_energy=0.1 * k, mechanical_energy=2.0 + 0.2 * k)
             out.diagnostics(row)
         for step, t in ((0, 0.0), (rows, 1e-3)):
             out.snapshot(step, t, pos, {"pressure": pos[:, 2] * 1e5, "radius": np.full(50, 3e-4),
@@ -54,7 +62,7 @@ def test_report_of_a_run(tmp_path, capsys):
 
 
 def test_report_without_surface_tension_or_snapshots(tmp_path):
-    fake_run(tmp_path)
+    fake_run(tmp_path, energies=False)
     (tmp_path / "particles.pvd").unlink()
     write_report(tmp_path)
     files = {p.name for p in (tmp_path / "report").iterdir()}

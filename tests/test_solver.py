@@ -13,10 +13,11 @@ import pytest
 from fvpm.cases import load_case_config, run_case
 from fvpm.cases.rotating_ball import eq4_rate
 from fvpm.cli import main
-from fvpm.config import ConfigError
+from fvpm.config import ConfigError, build_config
 from fvpm.geometry import compute_geometry
 from fvpm.output.run_output import DIAGNOSTICS_COLUMNS
 from fvpm.particles import cubic_lattice
+from fvpm.solver import Model, fluid_state, simulate
 from fvpm.solver.rhs import LIMITER_NONE, _muscl
 
 # Targets of the flow-solver issue (mass drift, momentum drift normalised by M·|u|max).
@@ -59,6 +60,32 @@ def test_free_drop_momentum_gain_is_m_g_t(tmp_path):
     assert summary["inputs"]["run"]["t_end"] == 6e-4
     assert (tmp_path / "particles.pvd").exists()
     assert len(list((tmp_path / "snapshots").glob("*.vtp"))) >= 2
+
+
+def test_energy_columns_of_a_ball_in_free_fall():
+    """diagnostics.csv's energy budget on a motion that conserves it exactly: a lone ball
+    (no neighbour, so no flux and no pressure force; no surface tension) thrown under gravity.
+    SSP-RK3 integrates its quadratic path exactly, so kinetic + potential is constant to
+    round-off, and the elastic energy of its compressed state (ρ = 1.01 ρ0) stays a²δ²/2-like
+    and constant. A sign error in the potential energy would change the sum by M g Δz."""
+    cfg = build_config("test", {}, {}, base={
+        "fluid": {"gravity": [0.0, 0.0, -9.81], "sound_speed": 5.0, "viscosity": 0.0},
+        "run": {"t_end": 2e-2, "output_interval": 5e-3}})
+    pos = np.zeros((1, 3))
+    state = fluid_state(pos, np.full(1, 1e-3), 1010.0, np.array([[0.1, 0.0, 0.2]]))
+    model = Model(cfg)
+    _, _, rows = simulate(model, model.prepare(state))
+    e = np.array([r["mechanical_energy"] for r in rows])
+    ke = np.array([r["kinetic_energy"] for r in rows])
+    assert len(rows) == 5 and np.ptp(ke) > 0.1 * ke[0]       # it falls and slows
+    for r in rows:
+        assert r["mechanical_energy"] == (r["kinetic_energy"] + r["surface_energy"]
+                                          + r["elastic_energy"] + r["potential_energy"])
+    assert rows[0]["surface_energy"] == 0.0
+    assert rows[0]["elastic_energy"] == pytest.approx(
+        state.mass[0] * 25.0 / 7.0 * (1.01 ** 6 / 6 - 1 / 6 + 1 / 1.01 - 1), rel=1e-12)
+    # measured max |E(t) − E(0)| / KE(0): 1.8e-14 (round-off over 221 steps)
+    assert np.abs(e - e[0]).max() < 1e-12 * ke[0]
 
 
 @pytest.mark.parametrize("update, substeps, order", [("mid-step", 1, 2.0), ("mid-step", 2, 2.0),

@@ -161,7 +161,7 @@ def test_column_in_a_box_conserves_mass_and_closes_the_momentum_balance(geometry
 @pytest.mark.parametrize("correction", SURFACE_ENERGIES)
 def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction, wetting):
     # equal radii: the pair forces (eq 29, factor c) and the particle–wall forces (contact
-    # line, wetting) together are −∇ γ(c A_LA − s Σ_w cos θ_w A_LS,w), with c = 1 − 1/η²,
+    # line, wetting) together are −∇ γ(c A_LA − s Σ_w cos θ_w A_LS,w) (Model.energies), with c = 1 − 1/η²,
     # η = 2r/d_ref ("paper"; c = 1 for "none") and s = 1 ("none") or c k_flat(r/d_ref)
     # ("flat-face"), also when walls cut the balls; checked by central differences of the
     # exact areas on a cluster at a box edge (two walls, two contact angles)
@@ -188,7 +188,14 @@ def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction,
         return 0.072 * (c * g.exposed_area.sum()
                         - s * np.cos(angles) @ g.wall_area.sum(axis=0))
 
-    fd = -central_differences(energy, pos, 1e-8)
+    def model_energy(p):
+        # the surface energy that diagnostics.csv writes (Model.energies)
+        st = fluid_state(p, radii, 1000.0, np.zeros_like(p), dom)
+        return model.energies(st, model.evaluate(st))["surface_energy"]
+
+    # the same sums, in another order: measured 1e-16 relative
+    assert model_energy(pos) == pytest.approx(energy(pos), rel=1e-14)
+    fd = -central_differences(model_energy, pos, 1e-8)
     # central differences of areas ~1e-6 m² with step 1e-8 m (round-off ~ eps A/step): measured
     # 5.6e-10 to 6.3e-10 of the largest force for the four energies; with eq 29's factor on the
     # pair terms only it is 0.19

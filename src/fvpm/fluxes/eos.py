@@ -14,8 +14,11 @@ Functions (all ``@njit(cache=True)``, scalar float64 in, float64 out, nothing al
 - ``tait_sound_speed(rho, rho0, a, gamma)``  c(ρ) = sqrt(dp/dρ) = a (ρ/ρ0)^((γ−1)/2).
 - ``tait_density(p, rho0, a, gamma)``        the inverse ρ(p) = ρ0 (1 + γ p / (ρ0 a²))^(1/γ),
   used to build boundary states from a prescribed pressure.
+- ``tait_elastic_energy(rho, rho0, a, gamma)``  the specific elastic energy e(ρ) [J/kg] of
+  the compressed liquid, de/dρ = p/ρ², e(ρ0) = 0: with it the kinetic, elastic and surface
+  energies add up to what an inviscid flow conserves (the energy budget of diagnostics.csv).
 
-``pressure``, ``sound_speed`` and ``density`` are the same formulas as numba ufuncs (they
+``pressure``, ``sound_speed``, ``density`` and ``elastic_energy`` are the same formulas as numba ufuncs (they
 broadcast over numpy arrays; they call the scalar functions above, so there is one formula).
 
 Domain: ρ > 0, and p > −ρ0 a²/γ (the Tait "cavitation" limit where ρ(p) → 0). Outside it the
@@ -37,6 +40,8 @@ __all__ = [
     "pressure",
     "sound_speed",
     "density",
+    "tait_elastic_energy",
+    "elastic_energy",
 ]
 
 
@@ -90,6 +95,21 @@ def tait_density(p, rho0, a, gamma):
     return rho0 * (1.0 + gamma * p / (rho0 * a * a)) ** (1.0 / gamma)
 
 
+@njit(cache=True)
+def tait_elastic_energy(rho, rho0, a, gamma):
+    """Specific elastic energy e(ρ) = ∫_ρ0^ρ p(ρ')/ρ'² dρ' [J/kg] of eq 2's liquid; e(ρ0) = 0.
+
+    A unit mass compressed from ρ0 to ρ stores the work −∫ p dv = ∫ p/ρ² dρ (v = 1/ρ): with
+    x = ρ/ρ0, e = a²/γ [ (x^(γ−1) − 1)/(γ − 1) + 1/x − 1 ] ≥ 0 (for γ > 1), ≈ a² δ²/2 for
+    x = 1 + δ. Written with expm1/log1p of δ, so that the two terms (each ~δ, their sum
+    ~γδ²/2) carry no rounding of x^(γ−1) − 1 ~ ε: the relative error is that of δ itself,
+    about ε/|δ| (tests/test_fluxes.py).
+    """
+    d = (rho - rho0) / rho0
+    return a * a / gamma * (math.expm1((gamma - 1.0) * math.log1p(d)) / (gamma - 1.0)
+                            - d / (1.0 + d))
+
+
 _SIG = ["float64(float64, float64, float64, float64)"]
 
 
@@ -109,3 +129,9 @@ def sound_speed(rho, rho0, a, gamma):
 def density(p, rho0, a, gamma):
     """Array version of :func:`tait_density` (numpy ufunc, broadcasts)."""
     return tait_density(p, rho0, a, gamma)
+
+
+@vectorize(_SIG, cache=True)
+def elastic_energy(rho, rho0, a, gamma):
+    """Array version of :func:`tait_elastic_energy` (numpy ufunc, broadcasts)."""
+    return tait_elastic_energy(rho, rho0, a, gamma)

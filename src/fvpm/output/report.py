@@ -127,16 +127,29 @@ def _plot_diagnostics(folder: Path, c: dict, gamma: float, gravity: np.ndarray) 
     figures = []
 
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(t, c["kinetic_energy"], label="kinetic")
-    if gamma > 0.0:
-        surface = gamma * c["free_surface_area"]
-        ax.plot(t, surface, label="surface γA")
-        ax.plot(t, c["kinetic_energy"] + surface, "k--", label="kinetic + surface")
+    if "mechanical_energy" in c:
+        # changes since t = 0 (the surface and potential energies are large constants plus
+        # the small part that moves)
+        for name, label in (("kinetic_energy", "kinetic"), ("surface_energy", "surface"),
+                            ("elastic_energy", "elastic"), ("potential_energy", "gravity")):
+            if np.any(c[name] != 0.0):
+                ax.plot(t, c[name] - c[name][0], label=label)
+        ax.plot(t, c["mechanical_energy"] - c["mechanical_energy"][0], "k--",
+                label="sum: −(dissipated)")
+        ax.set_ylabel("energy − its value at t = 0 [J]")
+        ax.set_title("Energy budget")
+    else:
+        # diagnostics of a run before the energy columns
+        ax.plot(t, c["kinetic_energy"], label="kinetic")
+        if gamma > 0.0:
+            surface = gamma * c["free_surface_area"]
+            ax.plot(t, surface, label="surface γA")
+            ax.plot(t, c["kinetic_energy"] + surface, "k--", label="kinetic + surface")
+        ax.set_ylabel("energy [J]")
+        ax.set_title("Energy (no gravitational or elastic energy)" if gamma > 0.0
+                     else "Kinetic energy")
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("energy [J]")
     ax.legend()
-    ax.set_title("Energy (no gravitational or elastic energy)" if gamma > 0.0
-                 else "Kinetic energy")
     _save(fig, folder / "energy.png")
     figures.append(("Energy", "energy.png"))
 

@@ -40,7 +40,8 @@ log = logging.getLogger(__name__)
 
 #: Columns after the required ones of diagnostics.csv.
 EXTRA_COLUMNS = ("volume_eq4", "volume_mismatch_max", "wall_impulse_x", "wall_impulse_y",
-                 "wall_impulse_z")
+                 "wall_impulse_z", "surface_energy", "elastic_energy", "potential_energy",
+                 "mechanical_energy")
 
 
 class SimulationFailure(FloatingPointError):
@@ -48,20 +49,26 @@ class SimulationFailure(FloatingPointError):
     time step collapsed; the message names the time, step, particle and quantity."""
 
 
-def diagnostics_row(state: State, ev: Evaluation, step: int, dt: float) -> dict:
+def diagnostics_row(state: State, ev: Evaluation, step: int, dt: float, model: Model) -> dict:
     """One diagnostics.csv row (SI units). volume is Σ V_i of the exact geometry (eq 12),
     volume_eq4 Σ V_i integrated by eq 4, volume_mismatch_max max_i |V_i^eq4/V_i − 1|,
     wall_impulse_* [N s] the momentum the walls have given the fluid since t = 0 (zero
-    without walls): momentum(t) − momentum(0) = g·mass·t + wall_impulse to round-off."""
+    without walls): momentum(t) − momentum(0) = g·mass·t + wall_impulse to round-off.
+    surface_energy, elastic_energy, potential_energy [J]: :meth:`Model.energies`;
+    mechanical_energy their sum with kinetic_energy, constant in an inviscid flow without
+    dissipation (its loss is the viscous and the numerical dissipation; walls at rest do no
+    work on a continuum, but the wall pressure on particles moving near a wall may)."""
     g = ev.geometry
     vel = state.velocity
     speed2 = np.einsum("ij,ij->i", vel, vel)
     mom = state.momentum.sum(axis=0)
+    kinetic = float(0.5 * np.dot(state.mass, speed2))
+    energies = model.energies(state, ev)
     return {
         "t": state.t, "step": step, "dt": dt,
         "mass": float(state.mass.sum()),
         "momentum_x": float(mom[0]), "momentum_y": float(mom[1]), "momentum_z": float(mom[2]),
-        "kinetic_energy": float(0.5 * np.dot(state.mass, speed2)),
+        "kinetic_energy": kinetic,
         "volume": float(g.volume.sum()),
         "free_surface_area": float(g.exposed_area.sum()),
         "max_speed": float(np.sqrt(speed2.max())),
@@ -70,6 +77,7 @@ def diagnostics_row(state: State, ev: Evaluation, step: int, dt: float) -> dict:
         "volume_mismatch_max": float(np.max(np.abs(state.volume / g.volume - 1.0))),
         "wall_impulse_x": float(state.impulse[0]), "wall_impulse_y": float(state.impulse[1]),
         "wall_impulse_z": float(state.impulse[2]),
+        **energies, "mechanical_energy": kinetic + sum(energies.values()),
     }
 
 
@@ -170,7 +178,7 @@ def simulate(model: Model, state: State, output: RunOutput | None = None,
     def write(obs, row: bool, snap: bool):
         """A diagnostics row and/or a snapshot of the current state (``obs`` its evaluation)."""
         if row:
-            r = diagnostics_row(state, obs, clock.step, clock.dt)
+            r = diagnostics_row(state, obs, clock.step, clock.dt, model)
             rows.append(r)
             if output is not None:
                 output.diagnostics(r)

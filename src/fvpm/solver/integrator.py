@@ -73,7 +73,13 @@ from fvpm.solver.rhs import RhsParams, renormalisation, right_hand_side, volume_
 from fvpm.solver.shifting import shift_velocity
 from fvpm.solver.stability import diffusion_time_step
 from fvpm.solver.state import Rates, State
-from fvpm.surface_tension import surface_tension_flux, wall_surface_force, wetting_factor
+from fvpm.fluxes.eos import elastic_energy
+from fvpm.surface_tension import (
+    surface_energy,
+    surface_tension_flux,
+    wall_surface_force,
+    wetting_factor,
+)
 from fvpm.validation import check_centres_radii
 
 __all__ = ["Model", "Evaluation"]
@@ -250,6 +256,28 @@ class Model:
         if wall is not None:
             force += wall
         return force
+
+    def energies(self, state: State, ev: Evaluation) -> dict:
+        """[J] the potential energies of ``state`` (``ev`` its own evaluation): surface (the
+        energy whose negative gradient the surface forces are,
+        :func:`fvpm.surface_tension.surface_energy`; 0 without surface tension), elastic
+        (Σ_i m_i e(ρ_i), :func:`fvpm.fluxes.eos.tait_elastic_energy`) and gravitational
+        (−Σ_i m_i g·x_i, from the positions as they are: in a box periodic along g it jumps
+        where a particle wraps). With the kinetic energy they add up to the mechanical energy
+        that an inviscid flow conserves: what the run loses of it is what viscosity and the
+        scheme dissipate."""
+        gamma = self.config.fluid.surface_tension
+        surface = 0.0
+        if gamma > 0.0:
+            surface = surface_energy(ev.geometry, gamma, self.domain.contact_angles,
+                                     self._energy, state.radii, self.reference_spacing,
+                                     self._wetting_factor(state.radii))
+        f = self.config.fluid
+        elastic = float(np.dot(state.mass, elastic_energy(ev.density, f.density, f.sound_speed,
+                                                          f.tait_exponent)))
+        potential = -float(np.dot(state.mass, state.positions @ self.params.gravity))
+        return {"surface_energy": surface, "elastic_energy": elastic,
+                "potential_energy": potential}
 
     # -- time step ----------------------------------------------------------------------------
     def time_step(self, state: State, ev: Evaluation) -> float:

@@ -8,6 +8,7 @@ from fvpm.surface_tension.area import (
 )
 from fvpm.surface_tension.forces import (
     correction_factor,
+    surface_energy,
     surface_tension_flux,
     wall_surface_force,
     wetting_factor,
@@ -15,6 +16,6 @@ from fvpm.surface_tension.forces import (
 from fvpm.surface_tension.wetting import balance_angle, wall_mode_rates, wetted_area_gradient
 
 __all__ = ["dilation_stiffness", "flat_face_excess", "free_surface_area",
-           "free_surface_area_gradient", "correction_factor", "surface_tension_flux",
-           "wall_surface_force", "wetting_factor",
+           "free_surface_area_gradient", "correction_factor", "surface_energy",
+           "surface_tension_flux", "wall_surface_force", "wetting_factor",
            "wetted_area_gradient", "wall_mode_rates", "balance_angle"]

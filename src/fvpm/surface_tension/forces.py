@@ -19,7 +19,8 @@ import numpy as np
 from fvpm.options import FLAT_FACE, PAPER, WETTING_ENERGIES
 from fvpm.surface_tension.area import flat_face_excess
 
-__all__ = ["correction_factor", "surface_tension_flux", "wall_surface_force", "wetting_factor"]
+__all__ = ["correction_factor", "surface_tension_flux", "wall_surface_force", "wetting_factor",
+           "surface_energy"]
 
 
 def correction_factor(first, second, radii, reference_spacing: float) -> np.ndarray:
@@ -100,3 +101,27 @@ def wall_surface_force(geometry, gamma: float, contact_angles, energy: str, radi
     if wetting is not None:
         wet = np.asarray(wetting, dtype=np.float64)[:, None] * wet
     return gamma * (wet - liquid_air)
+
+
+def surface_energy(geometry, gamma: float, contact_angles, energy: str, radii,
+                   reference_spacing: float | None = None, wetting=None) -> float:
+    """[J] the surface energy whose negative gradient the surface forces are:
+    γ (Σ_i c_i A_i − Σ_w cos θ_w Σ_i s_i s_iw), with A_i the exposed (liquid–air) area of
+    particle i, s_iw its share of the wetted area of wall w, c_i the liquid–air factor of
+    ``energy`` (eq 29's 1 − 1/η_i², η_i = 2 r_i/d_ref, or 1) and s_i ``wetting`` ((N,) from
+    :func:`wetting_factor`, or None for 1); contact_angles (W,) [rad].
+
+    For equal radii it is exactly the energy of :func:`surface_tension_flux` and
+    :func:`wall_surface_force` (tests/test_walls_solver.py checks the forces against its
+    central differences). With unequal radii eq 29's pair factor c_ij (η from r_i + r_j) is
+    not the gradient of any energy; this sum is then the energy of the particle factors.
+    """
+    c = _particle_factor(energy, radii, reference_spacing)
+    liquid_air = float(np.dot(c, geometry.exposed_area))
+    shares = geometry.wall_area
+    if shares.shape[1] == 0:
+        return gamma * liquid_air
+    if wetting is not None:
+        shares = np.asarray(wetting, dtype=np.float64)[:, None] * shares
+    cos = np.cos(np.asarray(contact_angles, dtype=np.float64))
+    return gamma * (liquid_air - float(cos @ shares.sum(axis=0)))
