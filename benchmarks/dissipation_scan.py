@@ -7,7 +7,10 @@ script runs
 1. the n = 2 oscillation of an **inviscid** water drop (``oscillating-drop`` with
    ``fluid.viscosity = 0``, R/Δx = ``--resolution``): with no viscosity the exact oscillation
    does not decay, so the fitted decay time τ is the scheme's own. The table gives the
-   amplitude lost per period, 1 − exp(−T/τ), and the period error against Rayleigh's;
+   amplitude lost per period, 1 − exp(−T/τ), the period error against Rayleigh's, and the
+   mechanical energy dissipated over the run (diagnostics mechanical_energy) over the
+   oscillation's initial kinetic energy KE₀. The drop starts relaxed, as the case does
+   (``--set case.relax_time=0``: on the lattice);
 2. optionally (``--taylor-green N``) the **inviscid** Taylor–Green vortex at n = N to
    t = 0.1 L/U (the case's set-up: ALE shifting on a jittered lattice, see the case): the
    kinetic energy lost, 1 − E(t)/E(0), which is zero for the exact solution.
@@ -71,6 +74,7 @@ def drop(sets: list[str], out: str, viscosity: float = 0.0) -> dict:
     period, tau = r["period_s"], r["decay_time_s"]
     loss = r["amplitude_loss_per_period"]
     return {"period_error": r["period_error"], "tau": tau,
+            "energy": r["energy_dissipated_over_initial_kinetic"],
             "loss": float("nan") if loss is None else loss,
             "rayleigh_period": period / (1.0 + r["period_error"]), "radius": r["radius_m"]}
 
@@ -114,10 +118,10 @@ def main(argv=None):
     args = p.parse_args(argv)
     base = args.sets + [f"case.resolution={args.resolution}"]
     print(f"| scheme (flux/limiter/order[/M_inf[/κ]]) | drop R/Δx = {args.resolution}: amplitude "
-          "lost per period | period error | decay time [ms] |"
+          "lost per period | period error | decay time [ms] | energy dissipated / KE₀ |"
           + (f" Taylor–Green n = {args.taylor_green}: energy lost to t = {TG_T_END} |"
              if args.taylor_green else ""), flush=True)
-    print("|---|---|---|---|" + ("---|" if args.taylor_green else ""), flush=True)
+    print("|---|---|---|---|---|" + ("---|" if args.taylor_green else ""), flush=True)
     first = None
     with tempfile.TemporaryDirectory() as tmp:
         for k, text in enumerate(args.schemes):
@@ -125,7 +129,8 @@ def main(argv=None):
             clock = time.perf_counter()
             d = drop(base + sets, f"{tmp}/drop{k}")
             first = first or (sets, d)
-            row = f"| {text} | {d['loss']:.3f} | {d['period_error']:+.4f} | {d['tau'] * 1e3:.1f} |"
+            row = (f"| {text} | {d['loss']:.3f} | {d['period_error']:+.4f} | "
+                   f"{d['tau'] * 1e3:.1f} | {d['energy']:.3f} |")
             if args.taylor_green:
                 tg_sets = args.sets + sets
                 row += f" {taylor_green(tg_sets, args.taylor_green, f'{tmp}/tg{k}'):.4f} |"

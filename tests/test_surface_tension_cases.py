@@ -5,10 +5,12 @@ they are in tests/test_validation_slow.py (`python -m pytest -m slow`).
 """
 
 import json
+import tempfile
 
 import numpy as np
+import pytest
 
-from fvpm.cases import run_case
+from fvpm.cases import load_case_config, oscillating_drop, run_case
 
 MASS_DRIFT_MAX = 1e-12       # measured ≤ 4e-15
 MOMENTUM_DRIFT_MAX = 1e-10   # measured ≤ 3e-17
@@ -27,13 +29,53 @@ def test_static_drop_short(tmp_path):
 
 
 def test_oscillating_drop_short(tmp_path):
-    out = run_case("oscillating-drop", tmp_path, ["case.resolution=3", "run.t_end=6e-4"])
+    out = run_case("oscillating-drop", tmp_path, ["case.resolution=3", "run.t_end=6e-4",
+                                                   "case.relax_time=1e-3"])
     for r in out["results"]["runs"]:
         assert r["mass_drift_relative"] < MASS_DRIFT_MAX
         assert r["momentum_drift_normalised"] < MOMENTUM_DRIFT_MAX
     t, d = np.loadtxt(tmp_path / "deformation.csv", delimiter=",", skiprows=1).T
     assert d[-1] > d[0]     # the n = 2 velocity field starts stretching the drop along z
     assert (tmp_path / "deformation.png").exists()
+    # the relaxation at rest before it: its own run folder, in which the lattice ball's
+    # surface energy falls and is dissipated (the viscous relaxation of the arrangement)
+    relax = json.loads((tmp_path / "relaxation" / "summary.json").read_text())
+    assert relax["status"] == "completed" and relax["inputs"]["run"]["t_end"] == 1e-3
+    assert relax["inputs"]["fluid"]["viscosity"] == 0.05
+    rows = np.genfromtxt(tmp_path / "relaxation" / "diagnostics.csv", delimiter=",",
+                         names=True)
+    assert rows["kinetic_energy"][0] == 0.0
+    assert rows["surface_energy"][-1] < rows["surface_energy"][0]
+    assert relax["results"] == {}
+    osc = np.genfromtxt(tmp_path / "diagnostics.csv", delimiter=",", names=True)
+    # the oscillation starts from the relaxed arrangement, with the n = 2 velocity
+    assert osc["surface_energy"][0] == rows["surface_energy"][-1]
+    assert osc["kinetic_energy"][0] > 0.0
+
+
+def test_oscillating_drop_relaxed_start_is_centred_at_rest_plus_the_mode():
+    """relaxed_state: the relaxed ball's centre of mass at the origin and u = U0(−x, −y, 2z)/R
+    about it, so that the total momentum is zero to round-off."""
+    config = load_case_config("oscillating-drop", ["case.resolution=3", "case.relax_time=5e-4"])
+    with tempfile.TemporaryDirectory() as tmp:
+        state, dx = oscillating_drop.relaxed_state(config, tmp)
+    lattice, dx0 = oscillating_drop.initial_state(config)
+    assert dx == dx0 and state.t == 0.0
+    assert state.mass.sum() == pytest.approx(lattice.mass.sum(), rel=1e-14)
+    centre = np.average(state.positions, axis=0, weights=state.mass)
+    # measured 5.3e-20 m against R = 1e-3 m
+    assert np.abs(centre).max() < 1e-18
+    u = state.momentum / state.mass[:, None]
+    x = state.positions
+    expected = 0.05 / 1e-3 * np.column_stack([-x[:, 0], -x[:, 1], 2.0 * x[:, 2]])
+    # (m u)/m against u: measured 1e-16 of max |u|
+    assert np.abs(u - expected).max() < 1e-14 * np.abs(expected).max()
+    # Σ m u = (U0/R) M (−x̄, −ȳ, 2z̄) = 0 with the centre of mass at the origin: measured
+    # 1.6e-16 of Σ |m u|
+    assert np.abs(state.momentum.sum(axis=0)).max() < 1e-14 * np.abs(state.momentum).sum()
+    # not the lattice any more: the relaxation moved the particles (by up to 0.16 Δx here)
+    assert np.abs(np.sort(state.positions[:, 2])
+                  - np.sort(lattice.positions[:, 2])).max() > 0.05 * dx
 
 
 def test_cube_drop_coarse_short(tmp_path):

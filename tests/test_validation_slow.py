@@ -112,14 +112,16 @@ def oscillating_drop_runs(tmp_path_factory):
 
 def test_oscillating_drop_period_target(oscillating_drop_runs):
     """Issue target: period within 2 % of Rayleigh's. Met since the case runs at a = 5 m/s
-    without a limiter: measured +1.86 % (+2.56 % at a = 2.5 m/s, +2.3 % also with van
-    Albada; +2.06 % with numerics.consistent_pressure = "always"), from a deterministic run."""
+    without a limiter: measured +1.65 % from the relaxed start (+1.86 % from the lattice,
+    +2.56 % at a = 2.5 m/s, +2.3 % also with van Albada; +2.06 % with
+    numerics.consistent_pressure = "always"), from a deterministic run."""
     assert abs(oscillating_drop_runs[0]["period_error"]) < 0.02
 
 
 def test_oscillating_drop_brackets_rayleigh(oscillating_drop_runs):
-    """The runs with and without the correction bracket Rayleigh's period (measured +1.86 % and
-    −7.37 %; +2.56 % and −6.78 % at a = 2.5 m/s), each within 8 %."""
+    """The runs with and without the correction bracket Rayleigh's period (measured +1.65 % and
+    −7.53 % from the relaxed start; +1.86 % and −7.37 % from the lattice, +2.56 % and −6.78 %
+    at a = 2.5 m/s), each within 8 %."""
     with_c = [r for r in oscillating_drop_runs if r["correction"] == "paper"][0]
     without = [r for r in oscillating_drop_runs if r["correction"] == "none"][0]
     assert 0.0 < with_c["period_error"] < 0.08
@@ -139,12 +141,12 @@ def _drop_decay(out, viscosity, settings=()):
     return r["amplitude_loss_per_period"], r["decay_time_s"], reference
 
 
-@pytest.mark.xfail(strict=True, reason="inviscid drop at R/Δx = 5 loses 7.8 % of its amplitude "
-                   "per period (20.6 % at R/Δx = 8): the surface energy's corrugation")
+@pytest.mark.xfail(strict=True, reason="inviscid drop at R/Δx = 5 loses 6.3 % of its amplitude "
+                   "per period (20.5 % at R/Δx = 8): the surface energy's corrugation")
 def test_inviscid_drop_damping_target(tmp_path):
     """Issue target: an inviscid oscillating drop loses less than 5 % of its amplitude per
     period (at R/Δx = 8; run here at the case's R/Δx = 5, where it is missed too: measured
-    7.8 %, docs/surface-tension.md)."""
+    6.3 % from the relaxed start, 7.8 % from the lattice, docs/surface-tension.md)."""
     loss, _, _ = _drop_decay(tmp_path, 0.0)
     assert loss < 0.05
 
@@ -153,10 +155,12 @@ def test_inviscid_drop_damping_target_in_the_linear_regime_at_kernel_ratio_1_5(t
     """Issue target (an inviscid drop loses less than 5 % of its amplitude per period) where
     it is met: at r/Δx = 1.5 with the consistent pressure force, at half the case's amplitude
     (the poles move by about 6.6 % of R instead of 13 %: nearer the linear regime of
-    Rayleigh's theory, whose period and decay rate are the references). Measured at the case's R/Δx = 5:
-    0.2 % per period (decay time 6.5 s; 4.3 % at the case's amplitude); at R/Δx = 8 4.7 %,
-    period +0.69 % (a 38-minute run, docs/surface-tension.md). At the defaults the loss is
-    5.8 % at half the amplitude."""
+    Rayleigh's theory, whose period and decay rate are the references). Measured at the
+    case's R/Δx = 5 from the relaxed start: no measurable loss (the fitted decay rate ≤ 0;
+    period +2.56 %; 0.93 % at the case's amplitude); from the lattice 0.2 % (decay time
+    6.5 s; 4.3 % at the case's amplitude), and at R/Δx = 8 4.7 %, period +0.69 % (a 38-minute
+    run, docs/surface-tension.md). At the defaults the loss is 3.6 % at half the amplitude
+    (5.8 % from the lattice)."""
     loss, _, _ = _drop_decay(tmp_path, 0.0, ["case.kernel_ratio=1.5",
                                              "numerics.consistent_pressure=always",
                                              "case.velocity=0.025"])
@@ -166,7 +170,8 @@ def test_inviscid_drop_damping_target_in_the_linear_regime_at_kernel_ratio_1_5(t
 def test_viscous_drop_decay_target_at_the_case_resolution(tmp_path):
     """Issue target: with the viscosity that makes R²/(5ν) three Rayleigh periods, the fitted
     decay time within 15 % of R²/(5ν). Met at the case's R/Δx = 5: μ = 8.5 mPa s, measured
-    27.5 ms against 29.4 ms (−6.4 %); missed at R/Δx = 8 (−27.0 %, a 14-minute run:
+    27.92 ms against 29.39 ms (−5.0 %; −6.4 % from the lattice); missed at R/Δx = 8 (−27.0 %
+    from the lattice, a 14-minute run:
     `python benchmarks/dissipation_scan.py --resolution 8 --schemes ausm+up/none/2
     --viscous`). The inviscid loss is not below 5 % either (the xfail above)."""
     config = load_case_config("oscillating-drop")

@@ -24,7 +24,8 @@ def conservation_results(rows, external_force=(0.0, 0.0, 0.0), total_mass=None) 
     (an acceleration: gravity) and of the walls (diagnostics wall_impulse_*), normalised by
     the largest of total mass × max speed (the targets of the flow-solver issue) and the two
     impulses (a column at rest takes M g t from gravity and gives it to its floor while its
-    speed stays ~0)."""
+    speed stays ~0). energy_dissipated_J: the mechanical energy lost from the first row to
+    the last (diagnostics mechanical_energy: viscous and numerical dissipation)."""
     first, last = rows[0], rows[-1]
     mass0 = first["mass"] if total_mass is None else total_mass
     p0 = np.array([first["momentum_x"], first["momentum_y"], first["momentum_z"]])
@@ -40,6 +41,7 @@ def conservation_results(rows, external_force=(0.0, 0.0, 0.0), total_mass=None) 
         "mass_drift_relative": abs(last["mass"] - first["mass"]) / first["mass"],
         "momentum_drift_normalised": float(drift_p / scale) if scale > 0 else float(drift_p),
         "volume_mismatch_eq4_max": max(r["volume_mismatch_max"] for r in rows),
+        "energy_dissipated_J": first["mechanical_energy"] - last["mechanical_energy"],
         "steps": last["step"],
     }
 

@@ -12,6 +12,19 @@ the sphere of the drop's mass at ρ0, which is the initial union volume (see the
 ``analyse`` on why not the current one). Run with each surface energy of
 numerics.surface_tension_correction, the configured one first.
 
+Start: the lattice ball first relaxes at rest (``relax_time``, 10 ms at μ = 0.05 Pa s by
+default, into ``relaxation/`` of the run folder, the static drop's settling), and the n = 2
+velocity is set about the relaxed drop's centre of mass. Started on the lattice itself
+(``case.relax_time=0``) the drop relaxes while it oscillates: its mechanical energy (the
+diagnostics' energy budget) falls by 4.2 times the oscillation's initial kinetic energy in
+the first 6 ms at R/Δx = 5, the arrangement's surface energy going into particle-scale
+motion that the scheme damps, and the n = 2 amplitude decays faster than the oscillation
+alone is damped. Measured inviscid at R/Δx = 5 (benchmarks/dissipation_scan.py, amplitude
+lost per period, period error): 7.8 %, +1.92 % from the lattice; 6.3 %, +1.66 % relaxed
+(3.6 % against 5.8 % at half the amplitude; 0.9 % against 4.3 % at r/Δx = 1.5 with
+numerics.consistent_pressure = "always"; 5 ms of relaxation give the same). The numbers
+below are from the lattice start (before the relaxation was the default).
+
 Sound speed: a = 5 m/s, so that the Laplace pressure compresses the drop by Δp/(ρ0 a²) = 0.6 %
 (the usual weakly compressible bound is 1 %; a = 2.5 m/s gave 2.3 %). Measured at R/Δx = 5
 without a limiter (`fvpm run oscillating-drop`, and the same with `--set
@@ -31,6 +44,7 @@ makes R²/(5ν) three periods, the fitted decay time is 6.4 % below R²/(5ν) (3
 """
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +70,8 @@ from fvpm.solver import fluid_state
 NAME = "oscillating-drop"
 DESCRIPTION = "n = 2 drop oscillation: period against Rayleigh, decay against viscosity"
 _POS = (lambda v: v > 0.0, "> 0")
+#: [s] default case.relax_time (docs/surface-tension.md: what the lattice start costs)
+RELAX_TIME = 0.01
 PARAMS = {
     "drop_radius": (1.0e-3, float, *_POS, "m", "radius R of the drop"),
     "resolution": (5, int, lambda v: v >= 2, ">= 2", "-", "resolution R/Δx"),
@@ -63,6 +79,10 @@ PARAMS = {
                      "kernel radius over lattice spacing, r/Δx"),
     "velocity": (0.05, float, *_POS, "m/s",
                  "amplitude U0 of the initial n = 2 velocity field"),
+    "relax_time": (RELAX_TIME, float, lambda v: v >= 0.0, ">= 0", "s",
+                   "time the lattice ball first relaxes at rest (viscosity relax_viscosity) "
+                   "before the n = 2 velocity is set; 0: the oscillation starts on the lattice"),
+    "relax_viscosity": (0.05, float, *_POS, "Pa s", "dynamic viscosity of that relaxation"),
 }
 BASE = {
     "fluid": {"surface_tension": 0.072, "viscosity": 1.0e-3, "sound_speed": 5.0},
@@ -78,15 +98,46 @@ def deformation(state) -> float:
     return float(np.dot(w, rel[:, 2] ** 2 - 0.5 * (rel[:, 0] ** 2 + rel[:, 1] ** 2)))
 
 
+def _mode_velocity(pos, config):
+    """(N, 3) [m/s] the n = 2 potential flow u = U0 (−x, −y, 2z)/R about the origin."""
+    return (config.param("velocity") / config.param("drop_radius")
+            * np.column_stack([-pos[:, 0], -pos[:, 1], 2.0 * pos[:, 2]]))
+
+
 def initial_state(config):
     """(State, Δx): the lattice ball of the case with the n = 2 potential-flow velocity
     u = U0 (−x, −y, 2z)/R (also read by benchmarks/dissipation_scan.py)."""
     radius = config.param("drop_radius")
     dx = radius / config.param("resolution")
     pos, radii = lattice_ball(radius, dx, config.param("kernel_ratio"))
-    u0 = config.param("velocity")
-    vel = u0 * np.column_stack([-pos[:, 0], -pos[:, 1], 2.0 * pos[:, 2]]) / radius
-    return fluid_state(pos, radii, config.fluid.density, vel), dx
+    return fluid_state(pos, radii, config.fluid.density, _mode_velocity(pos, config)), dx
+
+
+def relaxed_state(config, out_dir):
+    """(State, Δx): the lattice ball relaxed at rest for case.relax_time (viscosity
+    case.relax_viscosity, run into ``out_dir``), moved to put its centre of mass at the
+    origin, with the n = 2 velocity about it; :func:`initial_state` when relax_time is 0.
+
+    Why: the lattice ball is not the union of balls a drop at rest takes. Started on it, the
+    drop relaxes while it oscillates, and the arrangement's surface energy that the
+    relaxation frees, several times the oscillation's own energy at the case's amplitude
+    (diagnostics mechanical_energy), goes into particle-scale motion that the scheme damps;
+    the n = 2 amplitude then decays faster than the scheme damps the oscillation itself.
+    A drop at rest is what Rayleigh's theory oscillates about.
+    """
+    state, dx = initial_state(config)
+    t_relax = config.param("relax_time")
+    if t_relax == 0.0:
+        return state, dx
+    relax = replace(config, fluid=replace(config.fluid,
+                                          viscosity=config.param("relax_viscosity")),
+                    run=replace(config.run, t_end=t_relax))
+    rest = replace(state, momentum=np.zeros_like(state.momentum))
+    final = run_with_output(relax, out_dir, rest, lambda *a: ({}, {}),
+                            name=f"{NAME} (relaxation)", reference_spacing=dx)["final"]
+    pos = final.positions - np.average(final.positions, axis=0, weights=final.mass)
+    vel = _mode_velocity(pos, config)
+    return replace(final, positions=pos, momentum=final.mass[:, None] * vel, t=0.0), dx
 
 
 def rayleigh_period(state, fluid) -> tuple[float, float]:
@@ -104,7 +155,7 @@ def run_one(config, out_dir, correction: str, name: str) -> dict:
     energy): run_with_output's dict, with the deformation signal (t, D) and the damped-sine
     fit (ω, τ, offset, amplitude, phase) added. Also read by benchmarks/dissipation_scan.py."""
     cfg = with_correction(config, correction)
-    state, dx = initial_state(config)
+    state, dx = relaxed_state(cfg, Path(out_dir) / "relaxation")
     f = config.fluid
     recorder = StepRecorder(lambda s, ev, step: {"t": s.t, "deformation": deformation(s)},
                             initial=[{"t": 0.0, "deformation": deformation(state)}])
@@ -137,6 +188,10 @@ def run_one(config, out_dir, correction: str, name: str) -> dict:
                "period_zero_crossings_s": crossings,
                "decay_time_peaks_s": measured_decay_time(t, d)}
         res.update(conservation_results(rows))
+        # over the oscillation's energy at t = 0: on the lattice start most of it is the
+        # arrangement's own surface energy relaxing, not the oscillation's (docs/surface-tension.md)
+        res["energy_dissipated_over_initial_kinetic"] = (res["energy_dissipated_J"]
+                                                         / rows[0]["kinetic_energy"])
         np.savetxt(Path(out_dir) / "deformation.csv", np.column_stack([t, d]), delimiter=",",
                    header="t,deformation", comments="")
         return res, {"period_s": period_ref, "decay_time_s": tau_ref, "period_error_max": 0.02}
