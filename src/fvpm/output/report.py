@@ -135,7 +135,7 @@ def _plot_diagnostics(folder: Path, c: dict, gamma: float, gravity: np.ndarray) 
             if np.any(c[name] != 0.0):
                 ax.plot(t, c[name] - c[name][0], label=label)
         ax.plot(t, c["mechanical_energy"] - c["mechanical_energy"][0], "k--",
-                label="sum: −(dissipated)")
+                label="mechanical (the sum; its fall is dissipation)")
         ax.set_ylabel("energy − its value at t = 0 [J]")
         ax.set_title("Energy budget")
     else:
