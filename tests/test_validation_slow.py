@@ -151,19 +151,15 @@ def test_inviscid_drop_damping_target(tmp_path):
     assert loss < 0.05
 
 
-def test_inviscid_drop_damping_target_in_the_linear_regime_at_kernel_ratio_1_5(tmp_path):
+def test_inviscid_drop_damping_target_at_kernel_ratio_1_5(tmp_path):
     """Issue target (an inviscid drop loses less than 5 % of its amplitude per period) where
-    it is met: at r/Δx = 1.5 with the consistent pressure force, at half the case's amplitude
-    (the poles move by about 6.6 % of R instead of 13 %: nearer the linear regime of
-    Rayleigh's theory, whose period and decay rate are the references). Measured at the
-    case's R/Δx = 5 from the relaxed start: no measurable loss (the fitted decay rate ≤ 0;
-    period +2.56 %; 0.93 % at the case's amplitude); from the lattice 0.2 % (decay time
-    6.5 s; 4.3 % at the case's amplitude), and at R/Δx = 8 4.7 %, period +0.69 % (a 38-minute
-    run, docs/surface-tension.md). At the defaults the loss is 3.6 % at half the amplitude
-    (5.8 % from the lattice)."""
+    it is met: at r/Δx = 1.5 with the consistent pressure force, from the relaxed start, at
+    the case's amplitude. Measured at the case's R/Δx = 5: 0.93 % per period (4.3 % from the
+    lattice start; none measurable at half the amplitude); at R/Δx = 8 4.8 %, period
+    +1.84 % (a 35-minute run after a 27-minute relaxation; 6.6 % and +1.73 % from the
+    lattice, docs/surface-tension.md). At the defaults the loss is 6.3 % (the xfail above)."""
     loss, _, _ = _drop_decay(tmp_path, 0.0, ["case.kernel_ratio=1.5",
-                                             "numerics.consistent_pressure=always",
-                                             "case.velocity=0.025"])
+                                             "numerics.consistent_pressure=always"])
     assert loss < 0.05
 
 

@@ -161,8 +161,8 @@ def test_column_in_a_box_conserves_mass_and_closes_the_momentum_balance(geometry
 @pytest.mark.parametrize("correction", SURFACE_ENERGIES)
 def test_surface_forces_are_the_exact_gradient_of_the_surface_energy(correction, wetting):
     # equal radii: the pair forces (eq 29, factor c) and the particle–wall forces (contact
-    # line, wetting) together are −∇ γ(c A_LA − s Σ_w cos θ_w A_LS,w) (Model.energies), with c = 1 − 1/η²,
-    # η = 2r/d_ref ("paper"; c = 1 for "none") and s = 1 ("none") or c k_flat(r/d_ref)
+    # line, wetting) together are −∇ γ(c A_LA − s Σ_w cos θ_w A_LS,w) (Model.energies), with
+    # c = 1 − 1/η², η = 2r/d_ref ("paper"; c = 1 for "none") and s = 1 ("none") or c k_flat(r/d_ref)
     # ("flat-face"), also when walls cut the balls; checked by central differences of the
     # exact areas on a cluster at a box edge (two walls, two contact angles)
     rng = np.random.default_rng(4)

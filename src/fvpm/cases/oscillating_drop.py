@@ -188,8 +188,9 @@ def run_one(config, out_dir, correction: str, name: str) -> dict:
                "period_zero_crossings_s": crossings,
                "decay_time_peaks_s": measured_decay_time(t, d)}
         res.update(conservation_results(rows))
-        # over the oscillation's energy at t = 0: on the lattice start most of it is the
-        # arrangement's own surface energy relaxing, not the oscillation's (docs/surface-tension.md)
+        # over the oscillation's energy at t = 0: from the lattice start most of it is the
+        # arrangement's own surface energy relaxing, not the oscillation's
+        # (docs/surface-tension.md)
         res["energy_dissipated_over_initial_kinetic"] = (res["energy_dissipated_J"]
                                                          / rows[0]["kinetic_energy"])
         np.savetxt(Path(out_dir) / "deformation.csv", np.column_stack([t, d]), delimiter=",",

@@ -1,7 +1,8 @@
 """Inviscid fluxes and equation of state of the weakly compressible FVPM (paper §II, docs/method.md §8).
 
 - :mod:`fvpm.fluxes.eos`: Murnaghan–Tait equation of state (paper eq 2), gauge pressure,
-  sound speed and its inverse, the elastic energy, as scalar ``@njit`` functions and numpy ufuncs.
+  sound speed and its inverse, the elastic energy, as scalar ``@njit`` functions and numpy
+  ufuncs.
 - :mod:`fvpm.fluxes.riemann`: numerical fluxes through a moving interface (ALE): Rusanov and
   AUSM+-up (Liou 2006), scalar ``@njit`` functions returning (f_mass, f_mx, f_my, f_mz), the
   outflow from the left particle per unit interface area, with F(L,R;n,w) = −F(R,L;−n,−w)

@@ -18,8 +18,9 @@ Functions (all ``@njit(cache=True)``, scalar float64 in, float64 out, nothing al
   the compressed liquid, de/dρ = p/ρ², e(ρ0) = 0: with it the kinetic, elastic and surface
   energies add up to what an inviscid flow conserves (the energy budget of diagnostics.csv).
 
-``pressure``, ``sound_speed``, ``density`` and ``elastic_energy`` are the same formulas as numba ufuncs (they
-broadcast over numpy arrays; they call the scalar functions above, so there is one formula).
+``pressure``, ``sound_speed``, ``density`` and ``elastic_energy`` are the same formulas as
+numba ufuncs (they broadcast over numpy arrays; they call the scalar functions above, so there
+is one formula).
 
 Domain: ρ > 0, and p > −ρ0 a²/γ (the Tait "cavitation" limit where ρ(p) → 0). Outside it the
 powers of negative numbers give NaN; nothing is clamped silently.

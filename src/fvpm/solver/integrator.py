@@ -64,6 +64,7 @@ import numpy as np
 from fvpm.config import Config
 from fvpm.constants import GEOMETRY_CHANGE_MAX, RESORT_DISORDER
 from fvpm.domain import Domain
+from fvpm.fluxes.eos import elastic_energy
 from fvpm.fluxes.riemann import ausm_up_diffusion_weights
 from fvpm.geometry import Geometry, geometry_in_order
 from fvpm.neighbours import cell_ids
@@ -73,7 +74,6 @@ from fvpm.solver.rhs import RhsParams, renormalisation, right_hand_side, volume_
 from fvpm.solver.shifting import shift_velocity
 from fvpm.solver.stability import diffusion_time_step
 from fvpm.solver.state import Rates, State
-from fvpm.fluxes.eos import elastic_energy
 from fvpm.surface_tension import (
     surface_energy,
     surface_tension_flux,
