@@ -48,8 +48,9 @@ def test_oscillating_drop_short(tmp_path):
     assert rows["surface_energy"][-1] < rows["surface_energy"][0]
     assert relax["results"] == {}
     osc = np.genfromtxt(tmp_path / "diagnostics.csv", delimiter=",", names=True)
-    # the oscillation starts from the relaxed arrangement, with the n = 2 velocity
-    assert osc["surface_energy"][0] == rows["surface_energy"][-1]
+    # the oscillation starts from the relaxed arrangement (moved by its centre of mass, which
+    # changes the areas at round-off), with the n = 2 velocity
+    assert osc["surface_energy"][0] == pytest.approx(rows["surface_energy"][-1], rel=1e-12)
     assert osc["kinetic_energy"][0] > 0.0
 
 
