@@ -286,8 +286,6 @@ def test_energy_screen_lateral_stiffness_symmetry():
         assert k > 0.1
 
 
-
-
 def test_contact_line_ring_forces_on_one_ball():
     """benchmarks/contact_line_ring.py's wall-normal forces against the closed forms of one
     ball at height h above the floor: A_LA = 2πr(r + h), A_LS = π(r² − h²), so the liquid–air
