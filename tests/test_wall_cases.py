@@ -16,6 +16,7 @@ from fvpm.cases import load_case_config, run_case
 from fvpm.cases.sessile_drop import floor, initial_drop
 from fvpm.cases.wall_analysis import spherical_cap, volume_matched_cap
 from fvpm.cases.wall_drops import FLOOR, cap_angle_from_volume, tension_factor, young_angle
+from fvpm.config import ConfigError
 from fvpm.geometry import compute_geometry
 from fvpm.output.checkpoint import latest_checkpoint, read_checkpoint
 from fvpm.particles import Ball, fill_lattice
@@ -118,6 +119,23 @@ def test_sessile_cap_start_is_the_cap_of_each_angle():
     assert measured == sorted(measured)
     assert all(abs(m - deg) < 15.0 for m, deg in zip(measured, (40, 90, 140)))
 
+def test_sessile_cap_angle_sets_the_start_and_needs_the_cap_start(tmp_path):
+    """case.cap_angle: the start is the cap of that angle whatever the wall's (the receding and
+    advancing starts of benchmarks/contact_angle_hysteresis.py); 0 is the run's own angle;
+    with another start it is a ConfigError naming the key, not silently ignored."""
+    own = load_case_config("sessile-drop", ['case.initial_shape="cap"'])
+    other = load_case_config("sessile-drop", ['case.initial_shape="cap"', "case.cap_angle=20"])
+    for a, b in ((initial_drop(other, 40), initial_drop(own, 20)),
+                 (initial_drop(other, 140), initial_drop(own, 20))):
+        assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) and a[2] == b[2]
+    assert len(initial_drop(own, 40)[0]) != len(initial_drop(own, 20)[0])
+    with pytest.raises(ConfigError, match=r"case\.cap_angle = 20: .*initial_shape = 'cap'"):
+        run_case("sessile-drop", tmp_path, ["case.cap_angle=20"])
+    with pytest.raises(ConfigError, match=r"case\.cap_angle = 5: must be 0 or an integer in "
+                                          r"\[10, 170\]"):
+        load_case_config("sessile-drop", ["case.cap_angle=5"])
+
+
 #: |macroscopic cap − body angle| on lattice-filled caps, R/Δx = 8, 10, θ = 40°, 90°, 140°:
 #: measured 0.84, 0.82, 0.06 and 0.84, 0.85, 0.57 degrees
 CAP_FIT_BIAS_MAX_DEG = 1.0
@@ -196,6 +214,27 @@ def _benchmark(name):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def test_hysteresis_script_reads_drift_energy_and_starts(tmp_path):
+    """benchmarks/contact_angle_hysteresis.py: the drift is the mean angle over the last third
+    of drop_shape.csv minus the mean over the middle third (an angle rising as 0.5°/ms,
+    sampled at 0.25, 0.75, … 29.75 ms: thirds of 20 samples whose mean times are 10 ms apart,
+    so 5°), the energy the last diagnostics row over γ V^⅔, and a start is a cap of that
+    angle or the case's hemisphere; a bad start is refused before any run."""
+    hyst = _benchmark("contact_angle_hysteresis")
+    t = (np.arange(60) + 0.5) * 5.0e-4
+    rows = "\n".join(f"{float(ti)!r},{40.0 + 500.0 * float(ti)!r}" for ti in t)
+    (tmp_path / "drop_shape.csv").write_text("t,angle_cap_deg\n" + rows + "\n")
+    assert hyst._angle_drift(tmp_path) == pytest.approx(5.0, rel=1e-12)
+    (tmp_path / "diagnostics.csv").write_text("t,surface_energy\n0,1.0\n0.03,2.0e-7\n")
+    assert hyst._final_energy(tmp_path, 0.072, 8.0e-9) == pytest.approx(
+        2.0e-7 / (0.072 * 4.0e-6), rel=1e-12)
+    assert hyst._start_overrides("30") == ["case.initial_shape=cap", "case.cap_angle=30"]
+    assert hyst._start_overrides("hemisphere") == ["case.initial_shape=hemisphere"]
+    with pytest.raises(SystemExit):
+        hyst.main(["--starts", "5", "--out", str(tmp_path / "none")])
+    assert not (tmp_path / "none").exists()
 
 
 def _column_excess(ratio, scale=1.0):

@@ -7,7 +7,9 @@ approached from above instead of from below (contact-angle hysteresis), or with
 `initial_shape = "cap"` the spherical cap of that volume at the run's own contact angle (the
 drop then only corrects its discretisation, and cannot gather the momentum with which a
 retracting hemisphere leaves a 140° wall at R/Δx = 10; at 40° and R/Δx = 10 the thin lens
-fails at 17 ms, its contact-line particles pressed onto the wall) — relaxes under
+fails at 17 ms, its contact-line particles pressed onto the wall), or at `cap_angle`: a
+flatter cap than the wall's angle recedes to it, a steeper one advances (the rest angles
+from both sides bracket the hysteresis of the discrete contact line) — relaxes under
 surface tension and wetting (energy γ(A_LA − cos θ A_LS),
 docs/method.md §7) to the spherical cap of its volume at the contact angle θ. The viscosity
 (default 0.05 Pa s) damps the relaxation; gravity is off (Bond number 0). Measured over the
@@ -35,6 +37,7 @@ from fvpm.cases.common import StepRecorder, conservation_results, rewrite_summar
 from fvpm.cases.wall_analysis import spherical_cap
 from fvpm.cases.wall_drops import (CAP_METHOD, FLOOR, drop_on_wall, liquid_air_factor,
                                    slice_picture, tension_factor, young_angle)
+from fvpm.config import ConfigError
 from fvpm.domain import Domain
 from fvpm.particles import Ball, fill_lattice, lattice_ball
 from fvpm.solver import fluid_state
@@ -52,6 +55,10 @@ PARAMS = {
                       "the drop at t = 0: a hemisphere of radius R, a resting ball of the "
                       "same volume, or the spherical cap of that volume at the run's contact "
                       "angle"),
+    "cap_angle": (0, int, lambda v: v == 0 or 10 <= v <= 170, "0 or an integer in [10, 170]",
+                  "deg", "angle of the initial cap with initial_shape = 'cap' (0: the run's "
+                  "contact angle); a flatter cap than the wall's angle is approached from "
+                  "below (receding), a steeper one from above (advancing)"),
     "contact_angles": ([40, 90, 140], "intlist", lambda v: len(v) > 0 and all(
         10 <= a <= 170 for a in v), "integers in [10, 170]", "deg",
         "contact angles θ of the wall, one run each"),
@@ -72,10 +79,11 @@ def initial_drop(config, angle_deg: float):
     dx = radius / config.param("resolution")
     ratio = config.param("kernel_ratio")
     if config.param("initial_shape") == "cap":
-        # the equilibrium shape of the nominal volume ⅔πR³: a ball of radius R_c whose
-        # centre lies R_c cos θ below the floor, cut by it
-        r_cap, _, _ = spherical_cap(2.0 / 3.0 * math.pi * radius ** 3, math.radians(angle_deg))
-        centre = (0.0, 0.0, -r_cap * math.cos(math.radians(angle_deg)))
+        # the equilibrium shape of the nominal volume ⅔πR³ at the cap's angle: a ball of
+        # radius R_c whose centre lies R_c cos θ below the floor, cut by it
+        cap = math.radians(config.param("cap_angle") or angle_deg)
+        r_cap, _, _ = spherical_cap(2.0 / 3.0 * math.pi * radius ** 3, cap)
+        centre = (0.0, 0.0, -r_cap * math.cos(cap))
         pos, radii = fill_lattice(Ball(centre, r_cap), dx, ratio, origin=(0.0, 0.0, 0.5 * dx))
         keep = pos[:, 2] > 0.0
         return np.ascontiguousarray(pos[keep]), np.ascontiguousarray(radii[keep]), dx
@@ -142,6 +150,10 @@ def _one(config, out_dir, angle, name):
 
 
 def run(config, out_dir: Path) -> dict:
+    if config.param("cap_angle") and config.param("initial_shape") != "cap":
+        raise ConfigError(f"case.cap_angle = {config.param('cap_angle')}: the angle of the "
+                          f"initial cap needs case.initial_shape = 'cap' (it is "
+                          f"{config.param('initial_shape')!r})")
     out_dir = Path(out_dir)
     angles = list(config.param("contact_angles"))
     table = []
