@@ -328,6 +328,41 @@ def test_sessile_40_degrees_with_the_ale_shift_meets_the_targets(tmp_path):
     assert r["mass_drift_relative"] < 1e-12 and r["momentum_drift_normalised"] < 1e-10
 
 
+def _sessile_rest_angle(folder, angle, start, *settings):
+    """Rest angle [deg] of one sessile-drop run at the wall angle from a start: the cap of
+    that angle, or "hemisphere" (benchmarks/contact_angle_hysteresis.py)."""
+    shape = (["case.initial_shape=hemisphere"] if start == "hemisphere" else
+             ["case.initial_shape=cap", f"case.cap_angle={start}"])
+    r = run_case("sessile-drop", folder, [f"case.contact_angles=[{angle}]", *shape,
+                                          *settings])["results"]["runs"][0]
+    assert r["mass_drift_relative"] < 1e-12 and r["momentum_drift_normalised"] < 1e-10
+    return r["measured_contact_angle_deg"]
+
+
+@pytest.mark.xfail(strict=True, reason="measured with the flat-face energy at R/Δx = 8: "
+                   "42.67° from a 20° cap, 49.69° from the hemisphere (7.0° apart; 9.4° at "
+                   "R/Δx = 6, 5.8° at 12): contact-angle hysteresis, docs/walls.md")
+def test_sessile_40_degrees_rest_angle_does_not_depend_on_the_start(tmp_path):
+    """An ideal wall has one rest angle whatever the drop's history: the 40° drop receding
+    from a flatter cap and advancing from the hemisphere must rest at the same angle (2°,
+    the issue's tolerance on the angle)."""
+    settings = ("numerics.wetting_correction=flat-face", "case.resolution=8")
+    low = _sessile_rest_angle(tmp_path / "cap20", 40, 20, *settings)
+    high = _sessile_rest_angle(tmp_path / "hemisphere", 40, "hemisphere", *settings)
+    assert abs(high - low) < 2.0
+
+
+def test_sessile_140_degrees_rest_angle_from_both_sides(tmp_path):
+    """What is met at 140°: with the flat-face energy the drop advancing from a 155° cap and
+    receding from a 120° cap rests at one angle, within 2° of the input (measured 138.41° and
+    138.69° at R/Δx = 6, and 138.59° from the hemisphere; benchmarks/README.md)."""
+    angles = [_sessile_rest_angle(tmp_path / f"cap{a}", 140, a,
+                                  "numerics.wetting_correction=flat-face") for a in (120, 155)]
+    # measured 0.28° apart (the runs are deterministic); 1°, half the issue's tolerance
+    assert abs(angles[0] - angles[1]) < 1.0
+    assert all(abs(a - 140.0) < 2.0 for a in angles)
+
+
 def test_dam_break_front(tmp_path):
     # measured 2.6 % (272 particles)
     res = run_case("dam-break", tmp_path)["results"]
