@@ -57,8 +57,8 @@ PARAMS = {
                       "angle"),
     "cap_angle": (0, int, lambda v: v == 0 or 10 <= v <= 170, "0 or an integer in [10, 170]",
                   "deg", "angle of the initial cap with initial_shape = 'cap' (0: the run's "
-                  "contact angle); a flatter cap than the wall's angle is approached from "
-                  "below (receding), a steeper one from above (advancing)"),
+                  "contact angle); a cap flatter than the wall's angle recedes to its rest, "
+                  "a steeper one advances"),
     "contact_angles": ([40, 90, 140], "intlist", lambda v: len(v) > 0 and all(
         10 <= a <= 170 for a in v), "integers in [10, 170]", "deg",
         "contact angles θ of the wall, one run each"),
@@ -74,7 +74,7 @@ BASE = {
 
 def initial_drop(config, angle_deg: float):
     """Lattice centres and radii of the initial drop (module docstring) for the contact angle
-    θ of the run, and Δx."""
+    θ of the run (the cap start at case.cap_angle instead where that is set), and Δx."""
     radius = config.param("drop_radius")
     dx = radius / config.param("resolution")
     ratio = config.param("kernel_ratio")
