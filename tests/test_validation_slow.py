@@ -307,10 +307,11 @@ def test_sessile_contact_angles_ordered_and_near(sessile_runs):
             # the bias at 140° is Young's balance of the discrete energy, c k cos θ_Y = cos θ
             # (docs/walls.md): measured 150.33° against θ_Y = 150.44° (c k = 0.881)
             assert abs(r["measured_contact_angle_deg"] - r["young_angle_deg"]) < 1.0
-        # the drops are in balance with their discrete energy (the virial of the spreading and
-        # stretching modes, fvpm.surface_tension.balance_angle): measured θ_b = 39.60° and
-        # 89.85°, so the 40° angle is off because the energy is biased, not because the drop
-        # is held off its balance; 141.87° at 140°, that drop still moving (3.8 mm/s)
+        # the drops are at rest in balance with their discrete energy (the virial of the
+        # spreading and stretching modes, fvpm.surface_tension.balance_angle): measured
+        # θ_b = 39.60° and 89.85°; 141.87° at 140°, that drop still moving (3.8 mm/s). A
+        # condition of rest, not of the angle: 40° drops resting at 41–51° from other starts
+        # all have θ_b = 37.9–39.8° (docs/walls.md, the hysteresis paragraph)
         tol = 3.0 if r["contact_angle_deg"] == 140 else 1.0
         assert abs(r["balance_angle_deg"] - r["contact_angle_deg"]) < tol
 
