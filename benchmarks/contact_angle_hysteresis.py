@@ -18,8 +18,8 @@ arrangement the start leaves, not only its shape, sets it), and the wall time.
 Run:  python benchmarks/contact_angle_hysteresis.py [--angle 40] [--starts 20 30 40 hemisphere]
       [--resolutions 6 8] [--set KEY=VALUE ...] [--out runs/hysteresis] [--threads N]
 
-About 1–2 min per start at R/Δx = 6, 3–4 min at 8 and 15 min at 12 on one core (cost ∝
-(R/Δx)⁴).
+About 1 min per start at R/Δx = 6, 2–4 min at 8 and 18–24 min at 12 on one core beside
+another run (cost ∝ (R/Δx)⁴).
 """
 
 import argparse

@@ -5,6 +5,7 @@ import math
 import pytest
 
 from fvpm.cases import load_case_config, oscillating_drop, run_case
+from test_wall_cases import _benchmark
 
 pytestmark = pytest.mark.slow
 
@@ -331,9 +332,8 @@ def test_sessile_40_degrees_with_the_ale_shift_meets_the_targets(tmp_path):
 
 def _sessile_rest_angle(folder, angle, start, *settings):
     """Rest angle [deg] of one sessile-drop run at the wall angle from a start: the cap of
-    that angle, or "hemisphere" (benchmarks/contact_angle_hysteresis.py)."""
-    shape = (["case.initial_shape=hemisphere"] if start == "hemisphere" else
-             ["case.initial_shape=cap", f"case.cap_angle={start}"])
+    that angle, or "hemisphere" (the starts of benchmarks/contact_angle_hysteresis.py)."""
+    shape = _benchmark("contact_angle_hysteresis")._start_overrides(str(start))
     r = run_case("sessile-drop", folder, [f"case.contact_angles=[{angle}]", *shape,
                                           *settings])["results"]["runs"][0]
     assert r["mass_drift_relative"] < 1e-12 and r["momentum_drift_normalised"] < 1e-10

@@ -119,6 +119,7 @@ def test_sessile_cap_start_is_the_cap_of_each_angle():
     assert measured == sorted(measured)
     assert all(abs(m - deg) < 15.0 for m, deg in zip(measured, (40, 90, 140)))
 
+
 def test_sessile_cap_angle_sets_the_start_and_needs_the_cap_start(tmp_path):
     """case.cap_angle: the start is the cap of that angle whatever the wall's (the receding and
     advancing starts of benchmarks/contact_angle_hysteresis.py); 0 is the run's own angle;
